@@ -73,6 +73,10 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str]) -> tupl
         why.append("limits violated: " + "; ".join(c.verification.violations))
     advice = ["more control points (motion.control_points)", "another cycle time",
               "other start and end poses"]
+    if any(x.startswith("clearance ") for x in c.verification.violations):
+        advice.insert(0, "more room: move the keep-out boxes (workcell.boxes) or the poses "
+                         "away from the pair named; a smaller workcell.clearance_m only if the "
+                         "cell allows it")
     if ranges is not None:
         others = float(np.median(ranges.hi / T_n))
         advice.insert(0, f"a payload that loads {names[j_hi]} (inertia about its axis, or a CoM "
@@ -143,6 +147,9 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str) -> dict:
         "avg_speed_rpm": [w / RPM_TO_RAD_S for w in v.avg_speed_rad_s],
         "violations": v.violations, "active_limits": v.active_limits,
         "drake_max_rel_diff": v.drake_max_rel_diff,
+        "min_clearance_m": v.min_clearance_m, "clearance_pair": v.clearance_pair,
+        "clearance_t_s": v.clearance_t_s, "clearance_required_m": v.clearance_required_m,
+        "clearance_pairs_checked": v.clearance_pairs_checked,
         "alternative_routes_af_mean": c.alternatives,
         "T_n_h": plan.T_n_h, "T_accel_h": plan.T_accel_h, "test_hours": plan.test_hours,
         "cycles": plan.cycles, "calendar_days": plan.calendar_days,

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 import reliability.testplan as tp
+from motion.collision import robot_scene
 from motion.objective import Safeguards
 from motion.solver import sample_motion
 from motion.testmode import Design, design, improve_from
@@ -174,6 +175,7 @@ def _inputs(study: Study, robot, objectives: list[str], cycle_times: list[float]
                   "locked_joints": dict(getattr(study.robot, "locked_joints", {}) or {}),
                   "model_notes": list(robot.model_notes)},
         "joints": joints, "reliability": study.reliability.model_dump(),
+        "workcell": _workcell(study, robot),
         "motion": {"control_points": m.control_points, "spline_order": m.spline_order,
                    "dt_s": m.dt_s, "cycle_times_s": cycle_times, "objectives": objectives,
                    "objective_descriptions": {
@@ -185,6 +187,27 @@ def _inputs(study: Study, robot, objectives: list[str], cycle_times: list[float]
         "assumptions": [dict(a) if isinstance(a, dict) else a.model_dump()
                         for a in (*o.robot_assumptions, *study.assumptions)],
     }
+
+
+def _workcell(study: Study, robot) -> dict:
+    """What the clearance check covers; ``checked`` False says why nothing is."""
+    w, o = study.workcell, study.origin
+    out = {"floor_z_m": w.floor_z_m, "clearance_m": w.clearance_m,
+           "boxes": [{"name": n, **b.model_dump(exclude={"name"})}
+                     for n, b in zip(w.box_names(), w.boxes)],
+           "srdf": None if o.srdf_path is None else o.shown(o.srdf_path)}
+    scene = robot_scene(robot)
+    if scene is None:
+        out.update(checked=False, why="the robot has no collision geometry (a screw table, or a "
+                   "URDF without <collision> and no payload shape): clearance is not checked")
+        return out
+    g = robot.geometry
+    out.update(checked=True, pairs_checked=scene.n_pairs, pairs=scene.names,
+               ignored=[{"pair": [a, b], "why": why} for a, b, why in g.ignored],
+               payload_shape=None if g.payload is None else (
+                   {"box_m": list(g.payload.box_m)} if g.payload.box_m is not None
+                   else {"sphere_m": g.payload.sphere_m}))
+    return out
 
 
 def _progress(done: int, total: int, record: dict) -> None:

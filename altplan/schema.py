@@ -94,6 +94,28 @@ class Link(Body):
         return transform(np.asarray(self.R, float), np.asarray(self.p_m, float))
 
 
+def _positive3(v):
+    if not all(x > 0 for x in v):
+        raise ValueError(f"{list(v)}: every size must be > 0 m")
+    return v
+
+
+class Shape(_Model):
+    """The payload's collision shape, centred at its CoM with the payload frame's axes: give
+    exactly one of ``box_m`` (edge lengths) and ``sphere_m`` (radius)."""
+
+    box_m: Vec3 | None = None
+    sphere_m: Pos | None = None
+
+    _box = field_validator("box_m")(lambda v: v if v is None else _positive3(v))
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.box_m is None) == (self.sphere_m is None):
+            raise ValueError("give exactly one of box_m: [sx, sy, sz] and sphere_m: r")
+        return self
+
+
 class Payload(Body):
     """The test payload, rigidly mounted: ``p_m``/``R`` place its frame in the parent link's
     frame; ``com_m`` and ``inertia_kgm2`` are in the payload frame."""
@@ -102,6 +124,8 @@ class Payload(Body):
                                                "link); URDF: the name of any link, e.g. tool0")
     p_m: Vec3 = (0.0, 0.0, 0.0)
     R: Matrix3 = IDENTITY
+    shape: Shape | None = Field(default=None, description="collision shape for the clearance "
+                                                          "checks (URDF robots)")
 
     _R = field_validator("R")(_rotation)
 
@@ -148,6 +172,8 @@ class UrdfRobot(_Model):
     locked_joints: dict[str, float] = Field(
         default_factory=dict, description="URDF joints welded for the test: revolute in deg, "
                                           "prismatic in m; a <mimic> joint must be locked too")
+    srdf: str | None = Field(default=None, description="SRDF whose disable_collisions pairs "
+                                                       "are not checked, relative like urdf")
 
     _kg = model_validator(mode="before")(_no_payload_kg)
 
@@ -292,8 +318,42 @@ class RobotRef(_Model):
     gravity_m_s2: Pos | None = None
     payload: Payload | None = None
     locked_joints: dict[str, float] | None = None
+    srdf: str | None = None
 
     _kg = model_validator(mode="before")(_no_payload_kg)
+
+
+class KeepOut(_Model):
+    """A keep-out box in the robot's base frame; ``rpy_deg`` rotates it about its centre."""
+
+    name: str | None = Field(default=None, description="default box1, box2, ...")
+    center_m: Vec3
+    size_m: Vec3
+    rpy_deg: Vec3 = (0.0, 0.0, 0.0)
+
+    _size = field_validator("size_m")(_positive3)
+
+
+class Workcell(_Model):
+    """Where the robot stands: every checked pair keeps ``clearance_m`` at every 1 ms sample."""
+
+    floor_z_m: float = Field(default=0.0, description="mounting plane, base frame")
+    clearance_m: float = Field(default=0.02, ge=0)
+    boxes: list[KeepOut] = []
+    ignore_pairs: list[tuple[str, str]] = Field(
+        default=[], description="[[body, body], ...]: link names, payload, floor, box names")
+
+    @model_validator(mode="after")
+    def _names(self):
+        names = [b.name or f"box{i + 1}" for i, b in enumerate(self.boxes)]
+        dup = sorted({n for n in names if names.count(n) > 1} | ({"floor", "payload"} & set(names)))
+        if dup:
+            raise ValueError(f"boxes: name {', '.join(dup)} used twice or reserved; name each "
+                             "box once")
+        return self
+
+    def box_names(self) -> list[str]:
+        return [b.name or f"box{i + 1}" for i, b in enumerate(self.boxes)]
 
 
 class _StudyBase(_Model):
@@ -301,6 +361,7 @@ class _StudyBase(_Model):
     description: str = ""
     motion: MotionSpec
     reliability: ReliabilitySpec
+    workcell: Workcell = Workcell()
     assumptions: list[Assumption] = []
 
 

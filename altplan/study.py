@@ -26,6 +26,7 @@ from motion.drake_model import (RobotModelError, build_plant, chain_from_plant, 
                                 check_inertia, parser_notes)
 from motion.robot import RPM_TO_RAD_S, FixedBody, Joint, Robot, ScrewChain
 
+from . import workcell
 from .schema import (LIMIT_FIELDS, MIN_SAMPLES, JointSpec, RobotFile, RobotRef,  # noqa: F401
                      ScrewTableRobot, Study, UrdfRobot, on_grid)
 
@@ -45,6 +46,7 @@ class Origin:
     limit_sources: dict = field(default_factory=dict)  # joint -> {field: "study" | ...}
     robot_assumptions: tuple = ()
     payload_in_study: bool = True  # False: the payload is the robot file's
+    srdf_path: Path | None = None
 
     def shown(self, path: Path) -> str:
         """``path`` as the study names it: relative to the study's folder."""
@@ -138,6 +140,9 @@ def _merge(data: dict, study_path: Path) -> tuple[dict, Path | None, dict | None
     merged_robot = {**raw["robot"], **{k: v for k, v in robot.items() if k != "file"}}
     if merged_robot.get("source") == "urdf":  # the URDF is relative to the robot file
         merged_robot["urdf"] = str((path.parent / merged_robot["urdf"]).resolve())
+    if isinstance(merged_robot.get("srdf"), str):  # relative to the file that names it
+        base = study_path.parent if "srdf" in robot else path.parent
+        merged_robot["srdf"] = str((base / merged_robot["srdf"]).resolve())
     locked = set((robot.get("locked_joints") or raw["robot"].get("locked_joints") or {}))
     own = {j["name"]: j for j in raw["joints"] if j.get("name") not in locked}
     study_joints = data.get("joints") if isinstance(data.get("joints"), list) else []
@@ -269,8 +274,13 @@ def _resolve_urdf(study: Study, origin: Origin, where) -> tuple[Study, Origin]:
     for name, src in sources.items():  # what the URDF did not supply came from a file
         src.update({k: v for k, v in origin.limit_sources[name].items() if src[k] != "URDF"})
     resolved = study.model_copy(update={"joints": joints})
+    srdf = None
+    if r.srdf is not None:
+        srdf = Path(r.srdf) if Path(r.srdf).is_absolute() else origin.study_path.parent / r.srdf
+        if not srdf.is_file():
+            raise StudyError(f"{where('robot.srdf')}: file {str(srdf)!r} does not exist")
     return resolved, replace(origin, urdf_path=path, urdf_text=locked_text,
-                             limit_sources=sources)
+                             limit_sources=sources, srdf_path=srdf)
 
 
 def _beyond(key: str, mine: float, theirs: float) -> bool:
@@ -357,6 +367,10 @@ def build_robot(study: Study, study_path: str | Path | None = None) -> Robot:
     r = study.robot
     p = r.payload
     if isinstance(r, ScrewTableRobot):
+        try:
+            workcell.geometry_of(study, None, None, None, None)
+        except workcell.WorkcellError as exc:
+            raise StudyError(str(exc)) from None
         fixed = () if p is None else (FixedBody(p.parent_link - 1, p.M, p.rigid_body()),)
         chain = ScrewChain(np.array([l.M for l in r.links]), np.array([l.screw for l in r.links]),
                            tuple(l.rigid_body() for l in r.links), fixed, r.gravity_m_s2)
@@ -385,8 +399,15 @@ def build_robot(study: Study, study_path: str | Path | None = None) -> Robot:
     except RuntimeError as exc:
         raise StudyError(f"robot.payload: Drake rejects the model: "
                          f"{str(exc).strip().splitlines()[0]}") from None
+    try:
+        geometry = workcell.geometry_of(study, origin.urdf_text, origin.urdf_path,
+                                        origin.srdf_path, payload)
+        if geometry is not None:
+            workcell.check_poses_clear(geometry, [j.name for j in joints], *poses_rad(study))
+    except workcell.WorkcellError as exc:
+        raise StudyError(str(exc)) from None
     return Robot(r.name, chain, joints, origin.urdf_text, payload, "urdf",
-                 tuple(parser_notes(messages)))
+                 tuple(parser_notes(messages)), geometry)
 
 
 def poses_rad(study: Study) -> tuple[np.ndarray, np.ndarray]:

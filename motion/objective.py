@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .collision import ClearanceGrid, robot_scene
 from .load import LoadEval, LoadModel
 
 
@@ -33,15 +34,19 @@ class Safeguards:
     torque_rate_max_Nm_s: np.ndarray | None = None
     avg_torque_max_Nm: np.ndarray | None = None
     avg_speed_max_rad_s: np.ndarray | None = None
+    clearance_extra_m: float = 0.0  # added to the work cell's clearance inside the solve
 
-    def scaled(self, tau=1.0, rate=1.0, avg_torque=1.0, avg_speed=1.0) -> "Safeguards":
-        """The same safeguards with each limit multiplied by a per-joint factor."""
+    def scaled(self, tau=1.0, rate=1.0, avg_torque=1.0, avg_speed=1.0,
+               clearance_extra_m: float = 0.0) -> "Safeguards":
+        """The same safeguards with each limit multiplied by a per-joint factor (and the
+        clearance raised by ``clearance_extra_m``)."""
         def mul(v, f):
             return None if v is None else np.asarray(v, float) * f
         return Safeguards(np.asarray(self.torque_margin, float) * tau,
                           mul(self.torque_rate_max_Nm_s, rate),
                           mul(self.avg_torque_max_Nm, avg_torque),
-                          mul(self.avg_speed_max_rad_s, avg_speed))
+                          mul(self.avg_speed_max_rad_s, avg_speed),
+                          self.clearance_extra_m + clearance_extra_m)
 
 
 def _finite_or_none(v):
@@ -94,6 +99,10 @@ class _Base:
         self.windows = _windows(load.t_s.size, spans * self.WINDOWS_PER_SPAN)
         self.x_lo = np.repeat(robot.q_min_rad, self.nf)
         self.x_hi = np.repeat(robot.q_max_rad, self.nf)
+        scene = robot_scene(robot)
+        self.clearance = None if scene is None else ClearanceGrid(
+            scene, motion, load.dt_s, robot.geometry.workcell.clearance_m
+            + safeguards.clearance_extra_m)
 
     n_extra = 1  # the common level s = log a_i, after x
     equal_life = True  # a result must have equal accelerated test times
@@ -171,6 +180,15 @@ class _Base:
                         "jac": lambda z: self._pad(-speed(z, True))})
         return out
 
+    def clearance_constraints(self):
+        """``d_p,w - clearance >= 0``: per checked pair p and window w of the coarse clearance
+        grid, the smallest signed distance (:class:`motion.collision.ClearanceGrid`)."""
+        if self.clearance is None:
+            return []
+        grid = self.clearance
+        return [{"type": "ineq", "fun": lambda z: grid.values(self.x_of(z)),
+                 "jac": lambda z: self._pad(grid.jacobian(self.x_of(z)))}]
+
     def log_a(self, e: LoadEval) -> np.ndarray:
         return np.log(e.af) - self.log_Tn
 
@@ -189,7 +207,7 @@ class _Base:
 
     def constraints(self):
         return (self.level_constraints() + self.linear_constraints() + self.rate_constraints()
-                + self.average_constraints())
+                + self.average_constraints() + self.clearance_constraints())
 
     def initial(self, x0):
         e = self.load.evaluate(np.asarray(x0, float), grad=False)

@@ -124,6 +124,7 @@ class Robot:
     payload: FixedBody | None = None
     source: str = field(default="screw_table")
     model_notes: tuple[str, ...] = ()  # what the parser ignored that can matter for dynamics
+    geometry: object | None = None  # motion.collision.Geometry: None means no clearance check
 
     @property
     def payload_kg(self) -> float | None:

@@ -17,6 +17,8 @@ from scipy.optimize import minimize
 
 from reliability.acceleration import acceleration_factor, trapezoid_weights
 
+from .collision import check as clearance_check
+from .collision import robot_scene
 from .drake_model import DrakeInverseDynamics
 from .load import LoadModel
 from .objective import Safeguards
@@ -82,6 +84,7 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None) -> So
 
 
 ACTIVE_FRACTION = 0.99  # a limit is "active" from 99 % of its bound (docs/results.md)
+CLEARANCE_SLACK_M = 1e-6  # distance noise of the queries is ~3e-8 m (motion/collision.py)
 
 
 @dataclass(frozen=True)
@@ -99,6 +102,12 @@ class Verification:
     violations: list[str]
     active_limits: list[str]
     drake_max_rel_diff: float
+    # smallest signed distance of the checked pairs (None: the robot has no collision geometry)
+    min_clearance_m: float | None = None
+    clearance_pair: str | None = None
+    clearance_t_s: float | None = None
+    clearance_required_m: float | None = None
+    clearance_pairs_checked: int = 0
 
     @property
     def feasible(self) -> bool:
@@ -173,10 +182,22 @@ def verify(robot: Robot, motion: SplineMotion, x, *, torque_margin, torque_rate_
             violations.append(f"{j.name} angle outside limits by {np.degrees(-margin[i]):.2f} deg")
         elif margin[i] < 0.01 * (robot.q_max_rad[i] - robot.q_min_rad[i]):
             active.append(f"{j.name} angle")
+    clear = {}
+    scene = robot_scene(robot)
+    if scene is not None:
+        need = robot.geometry.workcell.clearance_m
+        c = clearance_check(scene, s.q_rad, s.t_s, need)
+        clear = dict(min_clearance_m=c.min_m, clearance_pair=c.pair, clearance_t_s=c.t_s,
+                     clearance_required_m=need, clearance_pairs_checked=c.pairs_checked)
+        if c.min_m < need - CLEARANCE_SLACK_M:
+            violations.append(f"clearance {c.pair} {1000 * c.min_m:.1f} mm at t = {c.t_s:.3f} s "
+                              f"(required {1000 * need:.1f} mm)")
+        elif c.min_m < need + 1e-3:
+            active.append(f"clearance {c.pair}")
     drake_diff = _drake_diff(robot, s, tau) if drake else float("nan")
     return Verification(dt_s, af.tolist(), tau_ratio.tolist(), speed_ratio.tolist(),
                         np.degrees(margin).tolist(), rate.tolist(), teq.tolist(), weq.tolist(),
-                        violations, active, drake_diff)
+                        violations, active, drake_diff, **clear)
 
 
 def _cv(a) -> float:
@@ -243,9 +264,11 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     final = stages[-1]
     ones = np.ones(motion.n)
     af_ratio, tau_scale, rate_scale, avg_scale = ones, ones, ones, (ones, ones)
-    base = Safeguards(margin, rate, robot.tau_avg_max_Nm, robot.speed_avg_max_rad_s)
+    base = Safeguards(margin, rate, robot.tau_avg_max_Nm, robot.speed_avg_max_rad_s,
+                      safeguards.clearance_extra_m)
+    clear_extra = 0.0
     for rounds in range(1, max_rounds + 1):
-        guards = base.scaled(tau_scale, rate_scale, *avg_scale)
+        guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra)
         runs.append(solve(final(load, T_n / af_ratio, guards), x, maxiter=maxiter))
         x = runs[-1].x
         v = verify(robot, motion, x, **check)
@@ -280,8 +303,12 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         if rate is not None:
             torque_ok &= bool(np.all(np.asarray(v.peak_torque_rate_Nm_s)
                                      <= np.asarray(rate) * (1 + 1e-5)))
+        # clearance: what the 20 ms grid missed at 1 ms is added to the solve's clearance
+        clear_ok = v.min_clearance_m is None or v.min_clearance_m >= v.clearance_required_m
+        if not clear_ok:
+            clear_extra += v.clearance_required_m - v.min_clearance_m + 1e-4
         equal = not final.equal_life or _cv(T_n / np.asarray(v.af)) <= CV_TARGET
-        if not runs[-1].converged or (torque_ok and averages_ok and equal):
+        if not runs[-1].converged or (torque_ok and averages_ok and equal and clear_ok):
             break
     case = CaseResult(motion.t_f_s, final.name, x, _merge(runs), v, af_initial, rounds, T_n)
     return drake_checked(robot, motion, case, check_dt_s) if verify_drake else case

@@ -2,12 +2,18 @@
 <!--
   Franka Emika Panda, from the example-robot-data package 6.0.0 (PyPI, BSD-3-Clause packaging):
   robots/panda_description/urdf/panda.urdf, from frankaemika/franka_ros franka_description
-  (Apache License 2.0, Copyright (c) Franka Emika GmbH). Copied with <visual>, <collision>,
-  <gazebo> and <transmission> removed (no meshes are shipped); links, inertials, joints, limits,
+  (Apache License 2.0, Copyright (c) Franka Emika GmbH). Copied with <visual>,
+  <gazebo> and <transmission> removed; the <collision> meshes are in meshes/panda/ (copied
+  unchanged from the same package, same licence); links, inertials, joints, limits,
   the two prismatic finger joints (one a <mimic>) and <safety_controller> tags are unchanged.
 -->
 <robot name="panda">
   <link name="panda_link0">
+    <collision>
+      <geometry>
+        <mesh filename="meshes/panda/link0.stl" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="-0.041018 -0.00014 0.049974" />
       <mass value="0.629769" />
@@ -15,6 +21,11 @@
     </inertial>
   </link>
   <link name="panda_link1">
+    <collision>
+      <geometry>
+        <mesh filename="meshes/panda/link1.stl" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0.003875 0.002081 -0.04762" />
       <mass value="4.970684" />
@@ -31,6 +42,11 @@
     <dynamics D="1" K="7000" damping="0.003" friction="0.0" mu_coulomb="0" mu_viscous="16" />
   </joint>
   <link name="panda_link2">
+    <collision>
+      <geometry>
+        <mesh filename="meshes/panda/link2.stl" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="-0.003141 -0.02872  0.003495" />
       <mass value="0.646926" />
@@ -47,6 +63,11 @@
     <dynamics D="1" K="7000" damping="0.003" friction="0.0" mu_coulomb="0" mu_viscous="16" />
   </joint>
   <link name="panda_link3">
+    <collision>
+      <geometry>
+        <mesh filename="meshes/panda/link3.stl" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="2.7518e-02 3.9252e-02 -6.6502e-02" />
       <mass value="3.228604" />
@@ -63,6 +84,11 @@
     <dynamics D="1" K="7000" damping="0.003" friction="0.0" mu_coulomb="0" mu_viscous="16" />
   </joint>
   <link name="panda_link4">
+    <collision>
+      <geometry>
+        <mesh filename="meshes/panda/link4.stl" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="-5.317e-02 1.04419e-01 2.7454e-02" />
       <mass value="3.587895" />
@@ -79,6 +105,11 @@
     <dynamics D="1" K="7000" damping="0.003" friction="0.0" mu_coulomb="0" mu_viscous="16" />
   </joint>
   <link name="panda_link5">
+    <collision>
+      <geometry>
+        <mesh filename="meshes/panda/link5.stl" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="-1.1953e-02 4.1065e-02 -3.8437e-02" />
       <mass value="1.225946" />
@@ -95,6 +126,11 @@
     <dynamics D="1" K="7000" damping="0.003" friction="0.0" mu_coulomb="0" mu_viscous="16" />
   </joint>
   <link name="panda_link6">
+    <collision>
+      <geometry>
+        <mesh filename="meshes/panda/link6.stl" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="6.0149e-02 -1.4117e-02 -1.0517e-02" />
       <mass value="1.666555" />
@@ -111,6 +147,11 @@
     <dynamics D="1" K="7000" damping="0.003" friction="0.0" mu_coulomb="0" mu_viscous="16" />
   </joint>
   <link name="panda_link7">
+    <collision>
+      <geometry>
+        <mesh filename="meshes/panda/link7.stl" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="1.0517e-02 -4.252e-03 6.1597e-02" />
       <mass value="0.735522" />
@@ -144,6 +185,11 @@
     <origin rpy="0 0 -0.7853981633974483" xyz="0 0 0" />
   </joint>
   <link name="panda_hand">
+    <collision>
+      <geometry>
+        <mesh filename="meshes/panda/hand.stl" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="-0.01 0 0.03" />
       <mass value="0.73" />
@@ -163,6 +209,30 @@
     <child link="panda_hand_tcp" />
   </joint>
   <link name="panda_leftfinger">
+    <collision>
+      <origin rpy="0 0 0" xyz="0 18.5e-3 11e-3" />
+      <geometry>
+        <box size="22e-3 15e-3 20e-3" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 6.8e-3 2.2e-3" />
+      <geometry>
+        <box size="22e-3 8.8e-3 3.8e-3" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0.5235987755982988 0 0" xyz="0 15.9e-3 28.35e-3" />
+      <geometry>
+        <box size="17.5e-3 7e-3 23.5e-3" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 7.58e-3 45.25e-3" />
+      <geometry>
+        <box size="17.5e-3 15.2e-3 18.5e-3" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0" />
       <mass value="0.015" />
@@ -170,6 +240,30 @@
     </inertial>
   </link>
   <link name="panda_rightfinger">
+    <collision>
+      <origin rpy="0 0 0" xyz="0 -18.5e-3 11e-3" />
+      <geometry>
+        <box size="22e-3 15e-3 20e-3" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 -6.8e-3 2.2e-3" />
+      <geometry>
+        <box size="22e-3 8.8e-3 3.8e-3" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="-0.5235987755982988 0 0" xyz="0 -15.9e-3 28.35e-3" />
+      <geometry>
+        <box size="17.5e-3 7e-3 23.5e-3" />
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 -7.58e-3 45.25e-3" />
+      <geometry>
+        <box size="17.5e-3 15.2e-3 18.5e-3" />
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0" />
       <mass value="0.015" />

@@ -14,6 +14,7 @@ robot:
   name: Franka Emika Panda (example-robot-data)
   source: urdf
   urdf: panda.urdf      # relative to this file
+  srdf: panda.srdf      # disable_collisions pairs (example-robot-data, unchanged)
   gravity_m_s2: 9.81
   locked_joints: {panda_finger_joint1: 0.02, panda_finger_joint2: 0.02}   # m, fingers half open
 joints:

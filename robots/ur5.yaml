@@ -15,6 +15,7 @@ robot:
   name: Universal Robots UR5 (example-robot-data)
   source: urdf
   urdf: ur5.urdf        # relative to this file
+  srdf: ur5.srdf        # disable_collisions pairs (example-robot-data, unchanged)
   gravity_m_s2: 9.81
 joints:
   - {name: shoulder_pan_joint, gearbox: &csf25

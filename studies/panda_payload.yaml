@@ -15,13 +15,19 @@ robot:
     com_m: [0, 0, 0.02]
     # solid block 0.08 x 0.08 x 0.04 m about its CoM: m/12 (b^2 + c^2), ...
     inertia_kgm2: {Ixx: 0.001667, Ixy: 0, Ixz: 0, Iyy: 0.001667, Iyz: 0, Izz: 0.002667}
+    shape: {box_m: [0.08, 0.08, 0.04]}      # the block, for the clearance checks
+
+workcell:            # floor-mounted: the base plane is the floor; 2 cm clearance everywhere
+  floor_z_m: 0.0
+  clearance_m: 0.02
 
 joints:
   - {name: panda_joint1, start_deg: -90, end_deg: 90}
   - {name: panda_joint2, start_deg: -30, end_deg: 30}
-  - {name: panda_joint3, start_deg: -45, end_deg: 45}
+  # joints 3 and 5 start at 0, not -45 deg: there the payload sat 7.7 mm inside link 1
+  - {name: panda_joint3, start_deg: 0, end_deg: 45}
   - {name: panda_joint4, start_deg: -150, end_deg: -60}
-  - {name: panda_joint5, start_deg: -45, end_deg: 45}
+  - {name: panda_joint5, start_deg: 0, end_deg: 45}
   - {name: panda_joint6, start_deg: 60, end_deg: 150}
   - {name: panda_joint7, start_deg: -90, end_deg: 90}
 

@@ -16,6 +16,11 @@ robot:
     com_m: [0.05, 0, 0.03]                  # in the payload frame
     # solid block 0.15 x 0.10 x 0.06 m about its CoM: m/12 (b^2 + c^2), ...
     inertia_kgm2: {Ixx: 0.004533, Ixy: 0, Ixz: 0, Iyy: 0.0087, Iyz: 0, Izz: 0.010833}
+    shape: {box_m: [0.15, 0.10, 0.06]}      # the block, for the clearance checks
+
+workcell:            # floor-mounted: the base plane is the floor; 2 cm clearance everywhere
+  floor_z_m: 0.0
+  clearance_m: 0.02
 
 joints:
   - {name: shoulder_pan_joint, start_deg: -90, end_deg: 90}

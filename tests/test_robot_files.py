@@ -6,6 +6,7 @@ nothing (``altplan run`` leaves no OUTDIR and no staging folder).
 
 import copy
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -32,9 +33,7 @@ def _write(tmp_path, data, like: Path) -> Path:
     """Write a mutated study next to a copy of the robot files, so relative paths hold."""
     robots = tmp_path / "robots"
     if not robots.exists():
-        robots.mkdir()
-        for f in (ROOT / "robots").iterdir():
-            (robots / f.name).write_text(f.read_text())
+        shutil.copytree(ROOT / "robots", robots)
     studies = tmp_path / "studies"
     studies.mkdir(exist_ok=True)
     path = studies / like.name
@@ -341,12 +340,16 @@ def test_shipped_files_validate_against_their_schema():
     ("yoo2020_catalogue.yaml", ["Nabtesco RV-E series catalogue", "CSF-17-50 product page"]),
     ("ur5_payload.yaml", ["Harmonic Drive CSF catalogue, size 25"]),
 ])
-def test_vendor_and_catalogue_studies_run(study, cites, tmp_path):
-    """Both objectives at t_f = 2 s: converged, feasible at 1 ms, the report cites the figures,
-    and every limit of the catalogue (cap, momentary, averages) holds in results.json."""
+def test_vendor_and_catalogue_studies_run(study, cites, tmp_path, shipped_run):
+    """Both objectives at t_f = 2 s (the UR5: 2 and 4 s): converged, feasible at 1 ms, the
+    report cites the figures, and every limit of the catalogue (cap, momentary, averages)
+    holds in results.json."""
     out = tmp_path / "out"
-    assert main(["run", str(ROOT / "studies" / study), "-o", str(out), "--no-pdf",
-                 "--cycle-times", "2"]) == 0
+    if study == "ur5_payload.yaml":
+        out = shipped_run(study)
+    else:
+        assert main(["run", str(ROOT / "studies" / study), "-o", str(out), "--no-pdf",
+                     "--cycle-times", "2"]) == 0
     doc = json.loads((out / "results.json").read_text())
     html = (out / "report.html").read_text()
     for c in doc["cases"]:
@@ -396,12 +399,10 @@ def test_status_is_impossible_when_the_ranges_do_not_overlap(tmp_path):
 
 @pytest.mark.parametrize("study", ["yoo2020.yaml", "yoo2020_f2.yaml", "ur5_payload.yaml",
                                    "panda_payload.yaml"])
-def test_every_shipped_robot_gets_an_answer(study, tmp_path):
+def test_every_shipped_robot_gets_an_answer(study, shipped_run):
     """Issue 8's acceptance: at t_f = 2 and 4 s, both objectives, every case is "found" or
     "impossible"; every AF a case reports lies inside its joint's range."""
-    out = tmp_path / "out"
-    main(["run", str(ROOT / "studies" / study), "-o", str(out), "--no-pdf",
-          "--cycle-times", "2,4", "--jobs", "2"])
+    out = shipped_run(study)
     doc = json.loads((out / "results.json").read_text())
     assert len(doc["cases"]) == 4
     for c in doc["cases"]:

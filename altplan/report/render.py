@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import base64
+import logging
 import os
 import sys
 import tempfile
@@ -64,10 +65,17 @@ def render_pdf(html: str) -> bytes:
         from weasyprint.urls import FatalURLFetchingError  # WeasyPrint >= 70
     except ImportError:
         FatalURLFetchingError = ReportError  # older: our fetcher raises ReportError itself
+    # WeasyPrint warns about its font subsetter on every run; Drake's parser may have given the
+    # root logger a stderr handler (a URDF with tags it ignores), which would print them
+    log = logging.getLogger("weasyprint")
+    level = log.level
+    log.setLevel(logging.ERROR)
     try:
         return HTML(string=html, base_url=None, url_fetcher=_data_only_fetcher()).write_pdf()
     except FatalURLFetchingError as e:
         raise ReportError(f"the report must be self-contained: {e}") from None
+    finally:
+        log.setLevel(level)
 
 
 def _atomic_write(files: dict[Path, bytes]) -> None:

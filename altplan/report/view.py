@@ -20,6 +20,7 @@ from .load import ReportError, _check_csvs_exist, _csv_path, load_trajectory  # 
 from .recheck import ACTIVE_FRACTION, recheck_case  # noqa: E402
 from .figures import _QUANTITIES, _RC, _new_fig, _svg, fig_convergence, fig_motion, fig_tradeoff  # noqa: E402
 
+from .clearance import clearance_row, workcell_rows  # noqa: E402
 from .status import equal_life, fig_ranges, status_rows  # noqa: E402
 
 
@@ -244,6 +245,7 @@ def _inputs_view(res: dict) -> dict:
              + NBSP + "s"),
             ("Objectives", ", ".join(str(o) for o in mot.get("objectives") or [])),
         ],
+        "workcell": workcell_rows(inp),
         "assumptions": [{"item": str(a.get("item", "")), "value": str(a.get("value", "")),
                          "source": str(a.get("source", ""))}
                         for a in inp.get("assumptions") or []]
@@ -435,7 +437,8 @@ def build_view(res: dict, outdir: Path) -> dict:
         "inputs": _inputs_view(res), "dof": dof, "joint_names": [str(j["name"]) for j in joints],
         "af_blocks": blocks, "cases": views, "status_rows": status_rows(cases, fmt_g, fmt_pct, fmt_hours),
         "figures": figures, "recheck": recheck,
-        "limits": [{"case": views[i], "rows": _limit_rows(c, joints)} for i, c in enumerate(cases)],
+        "limits": [{"case": views[i], "rows": _limit_rows(c, joints), "clearance": clearance_row(c)}
+                   for i, c in enumerate(cases)],
         "sample_size": _sample_size_view(res),
         "provenance": _provenance_view(res),
         "recommended_case": views[rec] if rec is not None else None,

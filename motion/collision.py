@@ -1,0 +1,367 @@
+"""Clearance of a test motion: the robot's collision geometry, its payload and the work cell.
+
+The geometry is the URDF's ``<collision>`` elements (meshes as their convex hulls, the shape
+proximity engines use: conservative, never inside the mesh), a payload shape centred at its CoM,
+the mounting plane (a half-space at ``floor_z_m``) and keep-out boxes in the base frame. Signed
+distances come from Coal (the collision library Pinocchio uses, GJK/EPA on convex shapes); their
+gradient with respect to the joint angles is ``n . (J_B(p_B) - J_A(p_A))`` with the witness
+points ``p`` and the unit normal ``n`` from A to B.
+
+Pairs not checked: geometry on the same rigid body, the environment with itself, robot links
+whose joints are adjacent (they touch at the joint by construction), and the pairs an SRDF's
+``disable_collisions`` or the study's ``workcell.ignore_pairs`` name. The payload is checked
+against everything but the link it is mounted on.
+
+Cost, UR5 with its payload (30 pairs): ~0.03 ms per configuration for all pairs, so the 1 ms
+check of a 4 s motion takes ~0.15 s. Drake's SceneGraph was the other candidate: it does not
+read the vendors' STL meshes at all ("MakeConvexHull only applies to .obj, .vtk, and .gltf").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
+
+import numpy as np
+
+FLOOR, PAYLOAD = "floor", "payload"
+
+
+@dataclass(frozen=True)
+class KeepOutBox:
+    """A box no part of the robot or payload may come within the clearance of (base frame)."""
+
+    name: str
+    center_m: tuple[float, float, float]
+    size_m: tuple[float, float, float]
+    rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Workcell:
+    floor_z_m: float = 0.0
+    clearance_m: float = 0.02
+    boxes: tuple[KeepOutBox, ...] = ()
+
+
+@dataclass(frozen=True)
+class PayloadShape:
+    """The payload's collision shape, centred at its CoM, axes of the payload frame."""
+
+    parent_link: str
+    M: tuple  # payload frame in the parent link's frame, 4x4 nested tuple
+    com_m: tuple[float, float, float]
+    box_m: tuple[float, float, float] | None = None
+    sphere_m: float | None = None
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Everything needed to build the scene (plain data: it travels to worker processes)."""
+
+    urdf_text: str  # locked joints welded, <collision> mesh paths absolute
+    workcell: Workcell
+    ignored: tuple[tuple[str, str, str], ...] = ()  # (body, body, why): SRDF or study
+    payload: PayloadShape | None = None
+
+
+def _rpy(rpy_rad) -> np.ndarray:
+    r, p, y = rpy_rad
+    cx, sx, cy, sy, cz, sz = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def _hull(mesh, coal):
+    """The convex hull of a loaded mesh as a Coal ``Convex`` of the hull's vertices only.
+
+    ``buildConvexRepresentation`` keeps every mesh vertex (341 for the UR5 shoulder, 163 on the
+    hull) and Coal's hill-climbing support function then stops at interior points: on the UR5
+    it reported 24.0 mm between the shoulder and the payload where the hulls overlap by 7 mm.
+    """
+    from scipy.spatial import ConvexHull
+
+    mesh.buildConvexRepresentation(False)
+    pts = np.array(mesh.convex.points())
+    hull = pts[ConvexHull(pts).vertices]
+    vec = coal.StdVec_Vec3s()
+    for p in hull:
+        vec.append(np.asarray(p, float))
+    return coal.Convex.convexHull(vec, False, None)
+
+
+def _cross(a, b) -> np.ndarray:
+    """Row-wise cross product of (R, 3) arrays (np.cross costs 40 us per call here)."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
+def pair_name(a: str, b: str) -> str:
+    return f"{a} / {b}"
+
+
+class Scene:
+    """The built collision model of one robot in its work cell, and its distance queries.
+
+    ``q`` is in the robot's chain order (``joint_names``); continuous joints are handled.
+    """
+
+    def __init__(self, geometry: Geometry, joint_names):
+        import coal
+        import pinocchio as pin
+
+        self.pin = pin
+        self.geometry = geometry
+        self.model = pin.buildModelFromXML(geometry.urdf_text)
+        gm = pin.buildGeomFromUrdfString(self.model, geometry.urdf_text, pin.COLLISION)
+        for g in gm.geometryObjects:
+            if hasattr(g.geometry, "buildConvexRepresentation"):  # a mesh: its convex hull
+                g.geometry = _hull(g.geometry, coal)
+        body = [self.model.frames[g.parentFrame].name for g in gm.geometryObjects]
+        robot_count = len(body)
+        w = geometry.workcell
+        world = []
+        p = geometry.payload
+        if p is not None:
+            fid = self.model.getFrameId(p.parent_link)
+            frame = self.model.frames[fid]
+            M = np.asarray(p.M, float)
+            X = frame.placement * pin.SE3(M[:3, :3], M[:3, 3] + M[:3, :3] @ np.asarray(p.com_m))
+            shape = coal.Box(*p.box_m) if p.box_m is not None else coal.Sphere(p.sphere_m)
+            gm.addGeometryObject(pin.GeometryObject(PAYLOAD, frame.parentJoint, fid, X, shape))
+            body.append(PAYLOAD)
+        floor = coal.Halfspace(np.array([0.0, 0.0, 1.0]), float(w.floor_z_m))
+        world.append((FLOOR, floor, pin.SE3.Identity()))
+        for b in w.boxes:
+            X = pin.SE3(_rpy(np.radians(b.rpy_deg)), np.asarray(b.center_m, float))
+            world.append((b.name, coal.Box(*b.size_m), X))
+        for name, shape, X in world:
+            gm.addGeometryObject(pin.GeometryObject(name, 0, 0, X, shape))
+            body.append(name)
+        self.body = body
+        ignored = {frozenset((a, b)) for a, b, _ in geometry.ignored}
+        parent_of = list(self.model.parents)
+        joint = [g.parentJoint for g in gm.geometryObjects]
+        is_robot = [i < robot_count for i in range(len(body))]
+        env = [i >= robot_count + (p is not None) for i in range(len(body))]
+        pairs = []
+        for a in range(len(body)):
+            for b in range(a + 1, len(body)):
+                if joint[a] == joint[b] or (env[a] and env[b]):
+                    continue
+                if is_robot[a] and is_robot[b] and (parent_of[joint[b]] == joint[a]
+                                                    or parent_of[joint[a]] == joint[b]):
+                    continue
+                if frozenset((body[a], body[b])) in ignored:
+                    continue
+                gm.addCollisionPair(pin.CollisionPair(a, b))
+                pairs.append((a, b))
+        self.gm, self.pairs = gm, pairs
+        self.names = [pair_name(body[a], body[b]) for a, b in pairs]
+        self.data = self.model.createData()
+        self.gdata = pin.GeometryData(gm)
+        for req in self.gdata.distanceRequests:
+            # Coal's defaults (1e-6, 128 iterations) leave distance noise of up to 1.5 mm on the
+            # UR5's hulls (finite differences 740x the exact gradient); at 1e-10 they agree to
+            # 3e-8 m and the query is no slower (0.034 ms per configuration, 42 pairs)
+            req.gjk_tolerance = req.epa_tolerance = 1e-10
+            req.gjk_max_iterations = req.epa_max_iterations = 2000
+        self._q_index = []
+        for name in joint_names:
+            jid = self.model.getJointId(name)
+            j = self.model.joints[jid]
+            self._q_index.append((j.idx_q, j.nq, j.idx_v))
+        self.v_index = np.array([iv for _, _, iv in self._q_index])
+        self._joint_of = np.array([g.parentJoint for g in gm.geometryObjects])
+
+    @property
+    def n_pairs(self) -> int:
+        return len(self.pairs)
+
+    def _q(self, Q) -> np.ndarray:
+        """Pinocchio configurations (K, nq) for chain-order angles Q (N, K) or q (N,)."""
+        Q = np.asarray(Q, float)
+        one = Q.ndim == 1
+        Q = Q[:, None] if one else Q
+        out = np.tile(self.pin.neutral(self.model), (Q.shape[1], 1))
+        for (iq, nq, _), row in zip(self._q_index, Q):
+            if nq == 1:
+                out[:, iq] = row
+            else:  # continuous joint: (cos, sin)
+                out[:, iq], out[:, iq + 1] = np.cos(row), np.sin(row)
+        return out[0] if one else out
+
+    def _activate(self, pairs) -> None:
+        """Compute only ``pairs`` (indices; None: all) in the next queries."""
+        want = tuple(range(len(self.pairs))) if pairs is None else tuple(int(k) for k in pairs)
+        if want != getattr(self, "_active", None):
+            on = set(want)
+            for k in range(len(self.pairs)):
+                self.gdata.activeCollisionPairs[k] = k in on
+            self._active = want
+
+    def distances(self, Q, pairs=None) -> np.ndarray:
+        """Signed distances (len(pairs), K) for configurations Q (N, K); all pairs by default."""
+        Q = np.atleast_2d(np.asarray(Q, float))
+        self._activate(pairs)
+        idx = self._active
+        D = np.empty((Q.shape[1], len(idx)))
+        results = [self.gdata.distanceResults[i] for i in idx]  # views, refreshed per query
+        compute, args = self.pin.computeDistances, (self.model, self.data, self.gm, self.gdata)
+        for k, q in enumerate(self._q(Q)):
+            compute(*args, q)
+            D[k] = [r.min_distance for r in results]
+        return D.T
+
+    @cached_property
+    def _support(self) -> np.ndarray:
+        """(njoints, N): whether chain joint i moves joint j's body."""
+        mask = np.zeros((self.model.njoints, self.model.nv), bool)
+        for j in range(self.model.njoints):
+            for a in self.model.supports[j]:
+                if a > 0:
+                    jm = self.model.joints[a]
+                    mask[j, jm.idx_v:jm.idx_v + jm.nv] = True
+        return mask[:, self.v_index]
+
+    def gradients(self, q, which) -> tuple[np.ndarray, np.ndarray]:
+        """Distances and d(distance)/dq (len(which), N) of pairs ``which`` at one configuration:
+        ``n . (v(p_B) - v(p_A))`` per unit joint rate, ``v(p) = v_O + w x p`` from the world
+        frame Jacobian, so ``n . (w x p) = w . (p x n)``."""
+        pin = self.pin
+        which = [int(k) for k in which]
+        qp = self._q(q)
+        self._activate(which)
+        pin.computeDistances(self.model, self.data, self.gm, self.gdata, qp)
+        J = pin.computeJointJacobians(self.model, self.data, qp)[:, self.v_index]
+        Jl, Ja = J[:3], J[3:]
+        res = [self.gdata.distanceResults[k] for k in which]
+        d = np.array([r.min_distance for r in res])
+        n = np.array([r.normal for r in res])
+        pa = np.array([r.getNearestPoint1() for r in res])
+        pb = np.array([r.getNearestPoint2() for r in res])
+        ja = self._joint_of[[self.pairs[k][0] for k in which]]
+        jb = self._joint_of[[self.pairs[k][1] for k in which]]
+        nJ = n @ Jl
+        S = self._support
+        g = S[jb] * (nJ + _cross(pb, n) @ Ja) - S[ja] * (nJ + _cross(pa, n) @ Ja)
+        return d, g
+
+    def at_rest(self, q) -> tuple[float, str]:
+        """The smallest distance and its pair at one configuration."""
+        d = self.distances(np.asarray(q, float)[:, None])[:, 0]
+        k = int(np.argmin(d))
+        return float(d[k]), self.names[k]
+
+
+@lru_cache(maxsize=4)
+def scene_of(geometry: Geometry, joint_names: tuple[str, ...]) -> Scene:
+    """The scene of a robot, built once per process: loading and hulling the UR5's meshes takes
+    140 ms, and one case runs dozens of solves. A Scene is only read from (one thread)."""
+    return Scene(geometry, joint_names)
+
+
+def robot_scene(robot) -> Scene | None:
+    if robot.geometry is None:
+        return None
+    return scene_of(robot.geometry, tuple(j.name for j in robot.joints))
+
+
+@dataclass(frozen=True)
+class ClearanceCheck:
+    """Smallest signed distance over a sampled motion, its pair and time."""
+
+    required_m: float
+    min_m: float
+    pair: str
+    t_s: float
+    pairs_checked: int
+
+    @property
+    def ok(self) -> bool:
+        return self.min_m >= self.required_m
+
+
+def check(scene: Scene, q_rad, t_s, required_m: float) -> ClearanceCheck:
+    D = scene.distances(q_rad)
+    p, k = np.unravel_index(int(np.argmin(D)), D.shape)
+    return ClearanceCheck(float(required_m), float(D[p, k]), scene.names[p], float(t_s[k]),
+                          scene.n_pairs)
+
+
+# The solve checks clearance every CLEARANCE_DT_S and the 1 ms verification corrects what falls
+# between (the minimum of a smooth distance curve is flat: d ~ d0 + a t^2 / 2 misses at most
+# a h^2 / 8, 2 mm for a = 10 m/s^2 and h = 40 ms); WINDOWS_PER_SPAN minima per pair and knot
+# span are constraints. UR5 with its payload, t_f = 2 s, both objectives and ranges: 20 ms and
+# 2 windows took 85 s, 40 ms and 1 window 38 s, for the same status (found).
+CLEARANCE_DT_S = 0.04
+WINDOWS_PER_SPAN = 1
+
+
+class ClearanceGrid:
+    """Clearance constraints of a spline motion on a coarse grid: per checked pair and window,
+    the smallest distance minus the required one (>= 0), and its exact x-gradient.
+
+    Only pairs within ``ACTIVE_MARGIN_M`` of the clearance somewhere on the motion a solve
+    starts from are constraints of that solve (UR5 with its payload, t_f = 2 s: 7 of 30 pairs
+    from the uniform motion); the 1 ms verification checks every pair, and a pair it finds too
+    close is active in the re-solve that follows (:func:`motion.solver.optimize`), since that
+    starts from the motion that came too close.
+    """
+
+    ACTIVE_MARGIN_M = 0.10
+
+    def __init__(self, scene: Scene, motion, solve_dt_s: float, required_m: float):
+        self.scene, self.motion, self.required_m = scene, motion, float(required_m)
+        stride = max(1, round(CLEARANCE_DT_S / solve_dt_s))
+        t = motion.time_grid(solve_dt_s)[::stride]
+        if t[-1] < motion.t_f_s:
+            t = np.append(t, motion.t_f_s)
+        self.t_s = t
+        self.B_all = motion.basis(t, 0)  # (K, m)
+        self.B = self.B_all[:, 2:motion.m - 2]  # (K, nf): dq_i/dx_il
+        spans = motion.m - motion.k
+        self.windows = [w for w in np.array_split(np.arange(t.size), spans * WINDOWS_PER_SPAN)
+                        if w.size]
+        self.active = None  # pair indices, chosen at the first evaluation (the solve's start)
+        self._key = None
+
+    def _distances(self, x) -> np.ndarray:
+        key = np.asarray(x, float).tobytes()
+        if key != self._key:
+            Q = self.motion.control_points(x) @ self.B_all.T
+            if self.active is None:
+                D = self.scene.distances(Q)
+                self.active = np.flatnonzero(D.min(axis=1) < self.required_m
+                                             + self.ACTIVE_MARGIN_M)
+                D = D[self.active]
+            else:
+                D = self.scene.distances(Q, self.active)
+            self._key, self._D, self._Q = key, D, Q
+        return self._D
+
+    def values(self, x) -> np.ndarray:
+        D = self._distances(x)
+        if not D.shape[0]:
+            return np.zeros(0)
+        return np.concatenate([D[:, w].min(axis=1) for w in self.windows]) - self.required_m
+
+    def jacobian(self, x) -> np.ndarray:
+        D = self._distances(x)
+        n, nf = self.motion.n, self.motion.n_free
+        P, W = D.shape[0], len(self.windows)
+        J = np.zeros((P * W, n * nf))
+        if not P:
+            return J
+        # the sample of each (window, pair) minimum; one query per distinct sample
+        k_min = np.stack([w[np.argmin(D[:, w], axis=1)] for w in self.windows])  # (W, P)
+        for k in np.unique(k_min).tolist():
+            iw, ip = np.nonzero(k_min == k)
+            pairs = np.unique(ip)
+            _, g = self.scene.gradients(self._Q[:, k], self.active[pairs])  # (len(pairs), N)
+            row_of = {int(p): r for r, p in enumerate(pairs)}
+            rows = np.array([row_of[int(p)] for p in ip])
+            J[iw * P + ip] = (g[rows][:, :, None] * self.B[k][None, None, :]).reshape(ip.size, -1)
+        return J

@@ -1,0 +1,231 @@
+"""Collision geometry and clearance (issue 10): gradients, the optimizer's constraints, bad input,
+and the shipped vendor studies checked by an independent forward-kinematics pass."""
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from altplan.cli import main
+from altplan.study import build_robot, load_study
+from fk_clearance import WorldHulls, box_corners, separation
+from motion.collision import ClearanceGrid, robot_scene
+from motion.trajectory import SplineMotion
+
+ROOT = Path(__file__).resolve().parents[1]
+UR5 = ROOT / "studies" / "ur5_payload.yaml"
+PANDA = ROOT / "studies" / "panda_payload.yaml"
+PREFIX = "altplan: error: "
+
+
+def _robot(path=UR5):
+    study = load_study(path)
+    return study, build_robot(study)
+
+
+def test_distance_gradients_match_finite_differences():
+    _, robot = _robot()
+    scene = robot_scene(robot)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        q = rng.uniform(-2, 2, robot.dof)
+        d, G = scene.gradients(q, range(scene.n_pairs))
+        h = 1e-5
+        fd = np.stack([(scene.distances((q + h * e)[:, None])[:, 0]
+                        - scene.distances((q - h * e)[:, None])[:, 0]) / (2 * h)
+                       for e in np.eye(robot.dof)], axis=1)
+        assert np.allclose(d, scene.distances(q[:, None])[:, 0], atol=1e-9)
+        assert np.max(np.abs(G - fd)) < 1e-4 * max(1.0, np.abs(G).max())
+
+
+def test_clearance_constraint_jacobian_matches_finite_differences():
+    study, robot = _robot()
+    scene = robot_scene(robot)
+    q0, qf = np.radians([j.start_deg for j in study.joints]), np.radians([j.end_deg for j in study.joints])
+    motion = SplineMotion(q0, qf, 2.0, 8)
+    grid = ClearanceGrid(scene, motion, 0.01, 0.02)
+    x = motion.initial_x() + np.random.default_rng(1).uniform(-0.05, 0.05, motion.initial_x().size)
+    v, J = grid.values(x), grid.jacobian(x)
+    assert v.size == J.shape[0] > 0
+    h = 1e-6
+    for i in range(0, x.size, 5):
+        e = np.zeros_like(x)
+        e[i] = h
+        fd = (grid.values(x + e) - grid.values(x - e)) / (2 * h)
+        # a window's minimum can move to the neighbouring sample: compare where it did not
+        ok = np.abs(fd - J[:, i]) < 1e-4 * max(1.0, np.abs(J).max())
+        assert ok.mean() > 0.95, (i, np.abs(fd - J[:, i]).max())
+
+
+def _write(tmp_path, data) -> Path:
+    """The mutated study next to a copy of the robot files (meshes included)."""
+    shutil.copytree(ROOT / "robots", tmp_path / "robots", dirs_exist_ok=True)
+    (tmp_path / "studies").mkdir(exist_ok=True)
+    path = tmp_path / "studies" / "s.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def _bad(tmp_path, capsys, data) -> str:
+    out = tmp_path / "out"
+    rc = main(["run", str(_write(tmp_path, data)), "-o", str(out), "--no-pdf", "--cycle-times", "2"])
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    assert err.count("\n") == 1 and err.startswith(PREFIX) and "Traceback" not in err, err
+    assert not out.exists()
+    return err[len(PREFIX):]
+
+
+def _ur5():
+    return yaml.safe_load(UR5.read_text())
+
+
+def test_bad_box_size(tmp_path, capsys):
+    d = _ur5()
+    d["workcell"]["boxes"] = [{"center_m": [0.5, 0, 0.2], "size_m": [0.1, 0, 0.1]}]
+    assert _bad(tmp_path, capsys, d).startswith("workcell.boxes[0].size_m:")
+
+
+def test_unknown_pair_name(tmp_path, capsys):
+    d = _ur5()
+    d["workcell"]["ignore_pairs"] = [["wrist_3_link", "tabel"]]
+    line = _bad(tmp_path, capsys, d)
+    assert line.startswith("workcell.ignore_pairs[0]: no body named 'tabel'") and "floor" in line
+
+
+def test_missing_mesh(tmp_path, capsys):
+    d = _ur5()
+    path = _write(tmp_path, d)
+    (tmp_path / "robots" / "meshes" / "ur5" / "forearm.stl").unlink()
+    out = tmp_path / "out"
+    assert main(["run", str(path), "-o", str(out), "--no-pdf", "--cycle-times", "2"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "forearm_link" in err and "forearm.stl" in err, err
+
+
+def test_payload_shape_needs_exactly_one_form(tmp_path, capsys):
+    d = _ur5()
+    d["robot"]["payload"]["shape"] = {"box_m": [0.1, 0.1, 0.1], "sphere_m": 0.1}
+    assert _bad(tmp_path, capsys, d).startswith("robot.payload.shape:")
+
+
+def test_start_pose_in_collision_is_refused(tmp_path, capsys):
+    d = _ur5()
+    d["workcell"]["floor_z_m"] = 0.5  # the floor now cuts through the start pose
+    line = _bad(tmp_path, capsys, d)
+    assert line.startswith("joints[].start_deg:") and "floor" in line
+
+
+def test_workcell_on_the_screw_table_is_refused(tmp_path, capsys):
+    d = yaml.safe_load((ROOT / "studies" / "yoo2020.yaml").read_text())
+    d["workcell"] = {"clearance_m": 0.02}
+    line = _bad(tmp_path, capsys, d)
+    assert line.startswith("workcell:") and "no collision geometry" in line
+
+
+def test_paper_robot_has_no_clearance_check():
+    _, robot = _robot(ROOT / "studies" / "yoo2020.yaml")
+    assert robot.geometry is None and robot_scene(robot) is None
+
+
+def check_independently(out: Path, study_path: Path) -> None:
+    """Every found motion of a run keeps the clearance at 1 ms: links, payload and tool above
+    the floor at every sample; from each other and from the keep-out boxes at the samples
+    around the closest approach the run reports, and for the payload and boxes every 100 ms
+    -- by Drake's kinematics and a QP on the hull vertices (slow: hence not every sample)."""
+    study = load_study(study_path)
+    robot = build_robot(study)
+    need = study.workcell.clearance_m
+    shape = study.robot.payload.shape if study.robot.payload else None
+    hulls = WorldHulls(robot, study.origin.urdf_path, shape and shape.box_m,
+                       study.robot.payload.com_m if shape else None)
+    scene = robot_scene(robot)
+    pairs = [tuple(n.split(" / ")) for n in scene.names]
+    boxes = {n: box_corners(b.size_m, _pose(b)) for n, b in
+             zip(study.workcell.box_names(), study.workcell.boxes)}
+    doc = json.loads((out / "results.json").read_text())
+    for c in doc["cases"]:
+        if c["equal_life"] != "found":
+            continue
+        assert c["min_clearance_m"] >= need - 1e-6 and c["feasible"], c["violations"]
+        Q = np.loadtxt(out / c["trajectory_csv"], delimiter=",", skiprows=1)[:, 1:1 + robot.dof]
+        k_close = int(round(c["clearance_t_s"] / 1e-3))
+        for k in range(len(Q)):
+            H = hulls.at(Q[k])
+            for name, V in H.items():
+                if (name, "floor") in pairs:
+                    assert V[:, 2].min() >= study.workcell.floor_z_m + need - 1e-6, (name, k)
+            near = abs(k - k_close) <= 2
+            if not near and k % 100:
+                continue
+            for a, b in pairs:
+                if "floor" in (a, b) or not (near or {a, b} & ({"payload"} | set(boxes))):
+                    continue
+                A, B = (H[a] if a in H else boxes[a]), (H[b] if b in H else boxes[b])
+                ca, cb = A.mean(axis=0), B.mean(axis=0)  # bounding spheres first: cheap
+                gap = (np.linalg.norm(ca - cb) - np.linalg.norm(A - ca, axis=1).max()
+                       - np.linalg.norm(B - cb, axis=1).max())
+                if gap < need:  # Nelder-Mead's direction is good to ~1e-8 m; 1e-6 m slack
+                    assert separation(A, B) >= need - 1e-6, (c["t_f_s"], c["objective"], a, b, k)
+
+
+def _pose(b):
+    from motion.collision import _rpy
+    T = np.eye(4)
+    T[:3, :3] = _rpy(np.radians(b.rpy_deg))
+    T[:3, 3] = b.center_m
+    return T
+
+
+@pytest.mark.parametrize("study", ["ur5_payload.yaml", "panda_payload.yaml", "ur5_keepout.yaml"])
+def test_found_motions_keep_the_clearance(study, shipped_run):
+    out = shipped_run(study)
+    doc = json.loads((out / "results.json").read_text())
+    assert doc["inputs"]["workcell"]["checked"]
+    assert all(c["equal_life"] == "found" for c in doc["cases"]), \
+        [(c["t_f_s"], c["objective"], c["status_reason"]) for c in doc["cases"]]
+    check_independently(out, ROOT / "studies" / study)
+    html = (out / "report.html").read_text()
+    assert 'id="clearance-case-0"' in html and "Pairs checked" in html
+
+
+def test_the_keep_out_box_is_avoided(shipped_run):
+    """The fixture of ur5_keepout.yaml stands across the path from the start to the end pose:
+    the uniform motion and ur5_payload's motions (no box) cross it, the keep-out study's
+    motions keep the clearance from it."""
+    free = shipped_run("ur5_payload.yaml")
+    kept = shipped_run("ur5_keepout.yaml")
+    study = load_study(ROOT / "studies" / "ur5_keepout.yaml")
+    robot = build_robot(study)
+    scene = robot_scene(robot)
+    fixture = [k for k, n in enumerate(scene.names) if n.endswith("/ fixture")]
+
+    def closest(out, objective):
+        doc = json.loads((out / "results.json").read_text())
+        c = next(c for c in doc["cases"] if c["t_f_s"] == 2 and c["objective"] == objective)
+        Q = np.loadtxt(out / c["trajectory_csv"], delimiter=",", skiprows=1)[:, 1:1 + robot.dof]
+        return scene.distances(Q.T[:, ::5], fixture).min()
+
+    q0, qf = np.radians([j.start_deg for j in study.joints]), np.radians([j.end_deg for j in study.joints])
+    uniform = SplineMotion(q0, qf, 2.0, study.motion.control_points)
+    Q0 = uniform.sample(uniform.initial_x(), uniform.time_grid(0.005)).q_rad
+    assert scene.distances(Q0, fixture).min() < 0  # the uniform motion goes through the box
+    assert closest(free, "shortest") < 0 and closest(free, "equalize") < 0
+    for objective in ("equalize", "shortest"):
+        assert closest(kept, objective) >= study.workcell.clearance_m - 1e-6
+
+
+def test_a_clearance_violation_is_reported(tmp_path):
+    """A motion through the floor: infeasible at 1 ms with the pair, time and distance."""
+    study, robot = _robot()
+    from motion.solver import verify
+    q0, qf = np.radians([j.start_deg for j in study.joints]), np.radians([j.end_deg for j in study.joints])
+    motion = SplineMotion(q0, qf, 2.0, 10)
+    x = motion.initial_x().reshape(robot.dof, -1)
+    x[1] += 1.2  # shoulder_lift down: the arm sweeps through the floor
+    v = verify(robot, motion, x.ravel(), torque_margin=np.ones(robot.dof), drake=False)
+    assert v.min_clearance_m < 0 and "floor" in v.clearance_pair
+    assert any(s.startswith("clearance ") and "floor" in s for s in v.violations)
