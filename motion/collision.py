@@ -12,9 +12,11 @@ whose joints are adjacent (they touch at the joint by construction), and the pai
 ``disable_collisions`` or the study's ``workcell.ignore_pairs`` name. The payload is checked
 against everything but the link it is mounted on.
 
-Cost, UR5 with its payload (30 pairs): ~0.03 ms per configuration for all pairs, so the 1 ms
-check of a 4 s motion takes ~0.15 s. Drake's SceneGraph was the other candidate: it does not
-read the vendors' STL meshes at all ("MakeConvexHull only applies to .obj, .vtk, and .gltf").
+Why Coal and not Drake's SceneGraph (``benchmarks/bench_collision.py``, UR5 with its payload,
+300 random configurations): all signed distances 0.104 ms per configuration (30 pairs) against
+Drake's 0.179 ms (35 pairs, meshes converted to OBJ hulls), with gradients 0.218 against
+0.803 ms; and Drake does not read the vendors' STL meshes at all ("MakeConvexHull only applies
+to .obj, .vtk, and .gltf"). Along a motion, Coal's warm-started GJK takes ~0.03 ms.
 """
 
 from __future__ import annotations

@@ -115,6 +115,9 @@ def test_every_key_of_the_docs_is_written(both):
     assert len(documented) > 60
     if not doc["inputs"]["assumptions"]:  # planar2 lists none: no item/value/source entries
         documented -= {"item", "value"}
+    if not doc["inputs"]["workcell"]["checked"]:  # planar2 has no collision geometry
+        documented -= {"box_m", "ignored", "pair", "pairs", "pairs_checked", "payload_shape"}
+        assert doc["inputs"]["workcell"]["why"]
     missing = documented - _all_keys(doc)
     assert not missing, f"documented but not written: {sorted(missing)}"
 
