@@ -15,7 +15,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -31,6 +30,8 @@ from motion.trajectory import SplineMotion
 from . import __version__
 from . import results as res
 from .errors import RunError
+from .execute import Stopped, Workers, stop_signals
+from .resume import Partial
 from .study import (MIN_SAMPLES, Study, StudyError, build_robot, load_study, on_grid,
                     poses_rad, robot_file, sha256)
 
@@ -78,6 +79,7 @@ def _worker(study_path: str, t_f_s: float, objectives: list[str],
     out = design(robot, motion, objectives, zero_failure_hours(study), _safeguards(study),
                  study.motion.dt_s, ranges=ranges)
     if csv_dir is not None:
+        Path(csv_dir).mkdir(parents=True, exist_ok=True)
         _write_csv(Path(csv_dir) / _csv_name(t_f_s, "initial"), robot, motion, motion.initial_x())
         for name, case in out.cases.items():
             _write_csv(Path(csv_dir) / _csv_name(t_f_s, name), robot, motion, case.x)
@@ -91,6 +93,7 @@ def _neighbour_worker(study_path: str, t_f_s: float, d: Design, starts: list, cs
     changed = improve_from(robot, motion, zero_failure_hours(study), _safeguards(study),
                            study.motion.dt_s, d, starts)
     if changed:
+        Path(csv_dir).mkdir(parents=True, exist_ok=True)
         _write_csv(Path(csv_dir) / _csv_name(t_f_s, "shortest"), robot, motion,
                    d.cases["shortest"].x)
     return d, changed
@@ -210,7 +213,7 @@ def _workcell(study: Study, robot) -> dict:
     return out
 
 
-def _progress(done: int, total: int, record: dict) -> None:
+def _progress(done: int, total: int, record: dict, note: str = "") -> None:
     """One line per finished case: its status, and a common AF only where life is equal."""
     r = record
     same_tn = max(r["T_n_h"]) - min(r["T_n_h"]) <= 1e-9 * max(r["T_n_h"])
@@ -221,11 +224,12 @@ def _progress(done: int, total: int, record: dict) -> None:
     if r["bound"] and r["bound_fraction"] is not None:
         what += f", {100 * r['bound_fraction']:.0f} % of the bound ({r['bound']['joint']})"
     print(f"[{done}/{total}] t_f = {r['t_f_s']:g} s {r['objective']:<8} {r['equal_life'].upper()}: "
-          f"{r['iterations']} it, {what}, {r['wall_s']:.1f} s", file=sys.stderr, flush=True)
+          f"{r['iterations']} it, {what}, {r['wall_s']:.1f} s" + (f" ({note})" if note else ""),
+          file=sys.stderr, flush=True)
 
 
 def run_study(study_path, outdir, *, objective=None, cycle_times=None, jobs=None,
-              pdf: bool = True, ranges: bool = False) -> int:
+              pdf: bool = True, ranges: bool = False, resume: bool = False) -> int:
     t_start = time.perf_counter()
     study_path = str(study_path)
     study = load_study(study_path)
@@ -242,72 +246,123 @@ def run_study(study_path, outdir, *, objective=None, cycle_times=None, jobs=None
     jobs = jobs or os.cpu_count() or 1
     outdir = Path(outdir)
     outdir.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.", dir=outdir.parent))
-    stage.chmod(0o755)  # it becomes OUTDIR
-    try:
-        (stage / "trajectories").mkdir()
-        designs: dict[float, Design] = {}
-        total = len(times) * len(objectives)
-        with ProcessPoolExecutor(max_workers=min(jobs, len(times))) as pool:
-            # longest cycle times first: they take longest, so the pool ends evenly loaded
-            futures = {pool.submit(_worker, study_path, t, objectives, None,
-                                   str(stage / "trajectories"), ranges): t for t in reversed(times)}
-            done = 0
-            for fut in as_completed(futures):
-                t = futures[fut]
-                try:
-                    designs[t] = fut.result()
-                except Exception as exc:  # one failed case stops the run at once, no traceback
-                    pool.shutdown(cancel_futures=True)
-                    first = (str(exc).strip().splitlines() or [""])[0]
-                    raise RunError(f"t_f = {t:g} s: {type(exc).__name__}: {first}") from None
+    manifest = _manifest(study, study_path, objectives, times, ranges)
+    stage = partial = None
+    with stop_signals():
+        try:
+            partial = Partial(outdir, manifest, resume)
+            stage = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.", dir=outdir.parent))
+            stage.chmod(0o755)  # it becomes OUTDIR
+            return _run(study, study_path, robot, outdir, stage, partial, objectives, times,
+                        jobs, pdf, ranges, t_start)
+        except Stopped as stop:
+            if partial is None:  # stopped before anything was kept
+                print(f"altplan: stopped by {stop}; nothing was written", file=sys.stderr)
+                return 128 + stop.signum
+            kept = len(list(partial.path.glob("*.pkl")))
+            print(f"altplan: stopped by {stop}: every worker ended, {outdir} untouched, {kept} "
+                  f"finished solves kept in {partial.path}; resume with: altplan run "
+                  f"{study_path} -o {outdir} --resume (and the same options)", file=sys.stderr)
+            return 128 + stop.signum
+        except Exception:  # a failed run leaves nothing behind (bad input, a worker error)
+            if partial is not None and not resume:
+                partial.remove()
+            raise
+        finally:
+            if stage is not None:
+                shutil.rmtree(stage, ignore_errors=True)
+
+
+def _manifest(study: Study, study_path: str, objectives, times, ranges) -> dict:
+    """What a run is, for --resume: every input file by hash, the options, the code."""
+    o = study.origin
+    files = {"study file": study_path, "robot file": o.robot_path, "URDF": o.urdf_path,
+             "SRDF": o.srdf_path}
+    out = {f"{k} sha256": sha256(v) for k, v in files.items() if v is not None}
+    out.update({"objectives": objectives, "cycle times": times, "ranges": bool(ranges),
+                "altplan version": __version__, "git commit": _git_commit()})
+    return out
+
+
+def _key(t: float, npass: int | None = None) -> str:
+    return f"tf_{t:g}" if npass is None else f"pass{npass}_tf_{t:g}"
+
+
+def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jobs, pdf, ranges,
+         t_start) -> int:
+    (stage / "trajectories").mkdir()
+    csv_root = partial.path / "csv"
+    designs: dict[float, Design] = {}
+    csv_from = {t: {name: _key(t) for name in ("initial", *objectives)} for t in times}
+    total = len(times) * len(objectives)
+    done = 0
+    with Workers(min(jobs, len(times))) as pool:
+        futures = {}
+        for t in reversed(times):  # longest first: they take longest, the pool ends evenly
+            kept = partial.get(_key(t))
+            if kept is not None:
+                designs[t] = kept
                 for name in objectives:
                     done += 1
-                    _progress(done, total, res.case_record(name, designs[t], study, "", ""))
-            if "shortest" in objectives and len(times) > 1:
-                changed = set(times)  # a pass for each cycle time next to one that changed
-                for _ in range(NEIGHBOUR_PASSES):
-                    changed = _neighbour_pass(pool, designs, times, changed, study, study_path,
-                                              stage / "trajectories")
-                    if not changed:
-                        break
-        cases = [res.case_record(name, designs[t], study, f"trajectories/{_csv_name(t, name)}",
-                                 f"trajectories/{_csv_name(t, 'initial')}")
-                 for t in sorted(designs) for name in objectives]
-        limit_days = study.reliability.max_calendar_days
-        best, rec = res.shortest_found(cases), res.recommend(cases, limit_days)
-        doc = {"study": study.name, "description": study.description,
-               "provenance": {"altplan_version": __version__, "git_commit": _git_commit(),
-                              "study_file": study_path, "study_sha256": sha256(study_path),
-                              "robot_file": str(robot_file(study)),
-                              "robot_sha256": sha256(robot_file(study)),
-                              # the robot file (gearboxes, limits) when the model is a URDF
-                              "robot_yaml_file": None if study.origin.robot_path is None
-                              else str(study.origin.robot_path),
-                              "robot_yaml_sha256": None if study.origin.robot_path is None
-                              else sha256(study.origin.robot_path),
-                              "versions": _versions(),
-                              "run_date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-                              "wall_s": None, "jobs": jobs, "host_cores": os.cpu_count()},
-               "inputs": _inputs(study, robot, objectives, times),
-               "recommended": None if rec is None else
-               {"t_f_s": cases[rec]["t_f_s"], "objective": cases[rec]["objective"], "index": rec},
-               "shortest_found": None if best is None else
-               {"t_f_s": cases[best]["t_f_s"], "objective": cases[best]["objective"],
-                "index": best, "calendar_days": cases[best]["calendar_days"],
-                "max_calendar_days": limit_days,
-                "samples_within_limit": res.sample_size_within(cases[best], study, limit_days)},
-               "sample_size_tradeoff": [] if best is None else _tradeoff(study, cases[best]),
-               "cases": cases}
-        # the one wall time of the run: everything up to the report (which shows it)
-        wall = round(time.perf_counter() - t_start, 1)
-        doc["provenance"]["wall_s"] = wall
-        (stage / "results.json").write_text(json.dumps(doc, indent=1))
-        from .report import write_report
-        write_report(stage, pdf=pdf)
-        _publish(stage, outdir)
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
+                    _progress(done, total, res.case_record(name, kept, study, "", ""), "kept")
+                continue
+            futures[pool.submit(_worker, study_path, t, objectives, None,
+                                str(csv_root / _key(t)), ranges)] = t
+        for fut in pool.as_completed(futures):
+            t = futures[fut]
+            designs[t] = _result(fut, t)
+            partial.put(_key(t), designs[t])
+            for name in objectives:
+                done += 1
+                _progress(done, total, res.case_record(name, designs[t], study, "", ""))
+        if "shortest" in objectives and len(times) > 1:
+            changed = set(times)  # a pass for each cycle time next to one that changed
+            for npass in range(NEIGHBOUR_PASSES):
+                changed = _neighbour_pass(pool, designs, times, changed, study, study_path,
+                                          partial, npass, csv_from)
+                if not changed:
+                    break
+    for t in times:
+        for name, key in csv_from[t].items():
+            shutil.copyfile(csv_root / key / _csv_name(t, name),
+                            stage / "trajectories" / _csv_name(t, name))
+    cases = [res.case_record(name, designs[t], study, f"trajectories/{_csv_name(t, name)}",
+                             f"trajectories/{_csv_name(t, 'initial')}")
+             for t in sorted(designs) for name in objectives]
+    limit_days = study.reliability.max_calendar_days
+    best, rec = res.shortest_found(cases), res.recommend(cases, limit_days)
+    doc = {"study": study.name, "description": study.description,
+           "provenance": {"altplan_version": __version__, "git_commit": _git_commit(),
+                          "study_file": study_path, "study_sha256": sha256(study_path),
+                          "robot_file": str(robot_file(study)),
+                          "robot_sha256": sha256(robot_file(study)),
+                          # the robot file (gearboxes, limits) when the model is a URDF
+                          "robot_yaml_file": None if study.origin.robot_path is None
+                          else str(study.origin.robot_path),
+                          "robot_yaml_sha256": None if study.origin.robot_path is None
+                          else sha256(study.origin.robot_path),
+                          "versions": _versions(),
+                          "run_date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                          "wall_s": None, "jobs": jobs, "host_cores": os.cpu_count()},
+           "inputs": _inputs(study, robot, objectives, times),
+           "recommended": None if rec is None else
+           {"t_f_s": cases[rec]["t_f_s"], "objective": cases[rec]["objective"], "index": rec},
+           "shortest_found": None if best is None else
+           {"t_f_s": cases[best]["t_f_s"], "objective": cases[best]["objective"],
+            "index": best, "calendar_days": cases[best]["calendar_days"],
+            "max_calendar_days": limit_days,
+            "samples_within_limit": res.sample_size_within(cases[best], study, limit_days)},
+           "sample_size_tradeoff": [] if best is None else _tradeoff(study, cases[best]),
+           "cases": cases}
+    # the one wall time of the run: everything up to the report (which shows it)
+    wall = round(time.perf_counter() - t_start, 1)
+    doc["provenance"]["wall_s"] = wall
+    doc["provenance"]["solves_reused"] = partial.reused
+    (stage / "results.json").write_text(json.dumps(doc, indent=1))
+    from .report import write_report
+    write_report(stage, pdf=pdf)
+    _publish(stage, outdir)
+    partial.remove()
     bad = [c for c in cases if c["equal_life"] != res.FOUND]
     for c in bad:
         print(f"altplan: t_f = {c['t_f_s']:g} s {c['objective']}: {c['equal_life'].upper()}: "
@@ -329,28 +384,43 @@ def run_study(study_path, outdir, *, objective=None, cycle_times=None, jobs=None
     return 1 if bad else 0
 
 
+def _result(fut, t: float):
+    try:
+        return fut.result()
+    except Exception as exc:  # one failed case stops the run at once, no traceback
+        first = (str(exc).strip().splitlines() or [""])[0]
+        raise RunError(f"t_f = {t:g} s: {type(exc).__name__}: {first}") from None
+
+
 def _neighbour_pass(pool, designs: dict, times: list[float], changed: set, study,
-                    study_path: str, csv_dir: Path) -> set:
+                    study_path: str, partial, npass: int, csv_from: dict) -> set:
     """Each cycle time's ``shortest`` tried again from the optima of its neighbours that
-    changed since (same run); returns the cycle times whose result improved."""
-    futures, improved = {}, set()
+    changed in the previous pass (same run); returns the cycle times whose result improved.
+    Each result is kept (``partial``) the moment it arrives."""
+    futures, improved, results = {}, set(), {}
     for i, t in enumerate(times):
         starts = [(f"the shortest optimum of the neighbouring cycle time {times[k]:g} s",
                    designs[times[k]].cases["shortest"].x)
                   for k in (i - 1, i + 1) if 0 <= k < len(times) and times[k] in changed
                   and designs[times[k]].cases["shortest"].feasible]
-        if starts:
+        if not starts:
+            continue
+        key = _key(t, npass)
+        kept = partial.get(key)
+        if kept is not None:
+            results[t] = kept
+        else:
             futures[pool.submit(_neighbour_worker, study_path, t, designs[t], starts,
-                                str(csv_dir))] = t
-    for fut in as_completed(futures):
+                                str(partial.path / "csv" / key))] = t
+    for fut in pool.as_completed(futures):
         t = futures[fut]
-        try:
-            designs[t], changed = fut.result()
-        except Exception as exc:
-            first = (str(exc).strip().splitlines() or [""])[0]
-            raise RunError(f"t_f = {t:g} s: {type(exc).__name__}: {first}") from None
-        if changed:
+        results[t] = _result(fut, t)
+        partial.put(_key(t, npass), results[t])
+    for t in sorted(results):  # in t order, whatever order they finished in
+        designs[t], was_changed = results[t]
+        if was_changed:
             improved.add(t)
+            csv_from[t]["shortest"] = _key(t, npass)
             r = res.case_record("shortest", designs[t], study, "", "")
             print(f"[neighbours] t_f = {t:g} s shortest improved: common level now AF "
                   f"{min(r['af_optimal']):.4g}" + (f", {100 * r['bound_fraction']:.0f} % of the "
