@@ -68,6 +68,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--no-pdf", action="store_true", help="write report.html only")
     run.add_argument("--ranges", action="store_true",
                      help="each joint's reachable AF range also for equalize-only runs")
+    run.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                     help="run the solves on Dask: an existing cluster's scheduler, e.g. "
+                          "tcp://host:8786, or 'local' for an embedded LocalCluster of --jobs "
+                          "workers (default: a local process pool)")
     run.add_argument("--resume", action="store_true",
                      help="re-use the solves a stopped run of the same study and options kept "
                           "(next to OUTDIR, in .OUTDIR.partial)")
@@ -106,7 +110,7 @@ def _main(argv: list[str] | None = None) -> int:
         from .runner import run_study
         return run_study(args.study, args.outdir, objective=args.objective,
                          cycle_times=args.cycle_times, jobs=args.jobs, pdf=not args.no_pdf,
-                         ranges=args.ranges, resume=args.resume)
+                         ranges=args.ranges, resume=args.resume, scheduler=args.scheduler)
     except (StudyError, ReliabilityInputError) as exc:
         print(f"altplan: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

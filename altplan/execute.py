@@ -1,5 +1,17 @@
 """Worker processes of a run, and stopping them all when the run is stopped.
 
+Two engines with one interface (``submit``, ``as_completed``, ``stop``): :class:`Workers`, a
+local process pool (the default), and :class:`DaskWorkers`, Dask's distributed scheduler -- an
+existing cluster given by ``--scheduler tcp://HOST:PORT``, or ``--scheduler local`` for an
+embedded ``LocalCluster`` of ``--jobs`` processes. Each task carries everything it needs
+(:mod:`altplan.bundle`), so the result does not depend on where or in which order it runs
+(same numbers and CSVs, byte for byte, on both engines: tests/test_dask.py).
+
+Why the pool stays the local default: on this 2-core machine the same solves run 32 % slower in
+Dask's worker processes (paper robot, shortest at t_f = 2 and 3 s, --jobs 2: 9.9 and 10.1 s per
+case against 7.5 and 7.3 s; 35.5 s against 27.2 s for the run) -- the solver is a Python loop
+of small numpy calls, and it shares the GIL with the worker's event loop there.
+
 SIGINT and SIGTERM in the driver raise :class:`Stopped`; :meth:`Workers.stop` then kills every
 worker process the run started (none is left computing), and the caller leaves OUTDIR as it was
 and says how to resume (:mod:`altplan.resume`). Workers ignore SIGINT: a Ctrl-C reaches the whole
@@ -69,3 +81,67 @@ class Workers:
             self.pool.shutdown(wait=True)
         else:
             self.stop()
+
+
+class DaskWorkers:
+    """Tasks on Dask: an embedded LocalCluster (``scheduler=None``) or an existing scheduler.
+
+    Stopping cancels every task of the run; an embedded cluster is closed, which ends its
+    worker processes. The workers of an existing cluster are not the run's: they stay up.
+    """
+
+    def __init__(self, jobs: int, scheduler: str | None = None):
+        import logging
+
+        from distributed import Client, LocalCluster
+
+        self.cluster = None
+        if scheduler is None:
+            self.cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                        dashboard_address=None, silence_logs=logging.ERROR)
+            self.client = Client(self.cluster)
+        else:
+            try:
+                self.client = Client(scheduler, timeout=10)
+            except OSError as exc:
+                from .errors import RunError
+                raise RunError(f"--scheduler: cannot reach {scheduler}: {exc}") from None
+        self.futures = []
+
+    def __enter__(self) -> "DaskWorkers":
+        return self
+
+    def submit(self, fn, *args):
+        f = self.client.submit(fn, *args, pure=False)
+        self.futures.append(f)
+        return f
+
+    @staticmethod
+    def as_completed(futures):
+        from distributed import as_completed as dask_as_completed
+        return dask_as_completed(list(futures))
+
+    def stop(self) -> None:
+        try:
+            self.client.cancel(self.futures, force=True)
+        finally:
+            self._close()
+
+    def _close(self) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self._close()
+        else:
+            self.stop()
+
+
+def workers(jobs: int, scheduler: str | None):
+    """The engine for ``--scheduler``: None -> process pool, 'local' -> embedded LocalCluster,
+    an address -> that Dask cluster."""
+    if scheduler is None:
+        return Workers(jobs)
+    return DaskWorkers(jobs, None if scheduler == "local" else scheduler)

@@ -30,7 +30,8 @@ from motion.trajectory import SplineMotion
 from . import __version__
 from . import results as res
 from .errors import RunError
-from .execute import Stopped, Workers, stop_signals
+from .bundle import Bundle, bundle_of, materialise
+from .execute import Stopped, stop_signals, workers
 from .resume import Partial
 from .study import (MIN_SAMPLES, Study, StudyError, build_robot, load_study, on_grid,
                     poses_rad, robot_file, sha256)
@@ -86,13 +87,22 @@ def _worker(study_path: str, t_f_s: float, objectives: list[str],
     return out
 
 
-def _neighbour_worker(study_path: str, t_f_s: float, d: Design, starts: list, csv_dir: str
-                      ) -> tuple[Design, bool]:
+def _task(bundle: Bundle, t_f_s: float, objectives: list[str], ranges: bool) -> Design:
+    """One cycle time's design on any worker: the study is loaded from the task's own files."""
+    return _worker(str(materialise(bundle)), t_f_s, objectives, None, None, ranges)
+
+
+def _neighbour_task(bundle: Bundle, t_f_s: float, d: Design, starts: list):
+    return _neighbour_worker(str(materialise(bundle)), t_f_s, d, starts)
+
+
+def _neighbour_worker(study_path: str, t_f_s: float, d: Design, starts: list,
+                      csv_dir: str | None = None) -> tuple[Design, bool]:
     """Second pass of one cycle time: ``shortest`` from the neighbouring cycle times' optima."""
     study, robot, motion = _case(study_path, t_f_s)
     changed = improve_from(robot, motion, zero_failure_hours(study), _safeguards(study),
                            study.motion.dt_s, d, starts)
-    if changed:
+    if changed and csv_dir is not None:
         Path(csv_dir).mkdir(parents=True, exist_ok=True)
         _write_csv(Path(csv_dir) / _csv_name(t_f_s, "shortest"), robot, motion,
                    d.cases["shortest"].x)
@@ -229,7 +239,8 @@ def _progress(done: int, total: int, record: dict, note: str = "") -> None:
 
 
 def run_study(study_path, outdir, *, objective=None, cycle_times=None, jobs=None,
-              pdf: bool = True, ranges: bool = False, resume: bool = False) -> int:
+              pdf: bool = True, ranges: bool = False, resume: bool = False,
+              scheduler: str | None = None) -> int:
     t_start = time.perf_counter()
     study_path = str(study_path)
     study = load_study(study_path)
@@ -254,7 +265,7 @@ def run_study(study_path, outdir, *, objective=None, cycle_times=None, jobs=None
             stage = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.", dir=outdir.parent))
             stage.chmod(0o755)  # it becomes OUTDIR
             return _run(study, study_path, robot, outdir, stage, partial, objectives, times,
-                        jobs, pdf, ranges, t_start)
+                        jobs, pdf, ranges, t_start, scheduler)
         except Stopped as stop:
             if partial is None:  # stopped before anything was kept
                 print(f"altplan: stopped by {stop}; nothing was written", file=sys.stderr)
@@ -288,15 +299,26 @@ def _key(t: float, npass: int | None = None) -> str:
     return f"tf_{t:g}" if npass is None else f"pass{npass}_tf_{t:g}"
 
 
+def _csvs(study, robot, t: float, d: Design, folder: Path, names) -> None:
+    """The 1 ms trajectories of one result, written by the driver (workers may be remote)."""
+    q0, qf = poses_rad(study)
+    motion = SplineMotion(q0, qf, t, study.motion.control_points, study.motion.spline_order)
+    folder.mkdir(parents=True, exist_ok=True)
+    for name in names:
+        x = motion.initial_x() if name == "initial" else d.cases[name].x
+        _write_csv(folder / _csv_name(t, name), robot, motion, x)
+
+
 def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jobs, pdf, ranges,
-         t_start) -> int:
+         t_start, scheduler) -> int:
     (stage / "trajectories").mkdir()
     csv_root = partial.path / "csv"
+    bundle = bundle_of(study, study_path)
     designs: dict[float, Design] = {}
     csv_from = {t: {name: _key(t) for name in ("initial", *objectives)} for t in times}
     total = len(times) * len(objectives)
     done = 0
-    with Workers(min(jobs, len(times))) as pool:
+    with workers(min(jobs, len(times)), scheduler) as pool:
         futures = {}
         for t in reversed(times):  # longest first: they take longest, the pool ends evenly
             kept = partial.get(_key(t))
@@ -306,19 +328,19 @@ def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jo
                     done += 1
                     _progress(done, total, res.case_record(name, kept, study, "", ""), "kept")
                 continue
-            futures[pool.submit(_worker, study_path, t, objectives, None,
-                                str(csv_root / _key(t)), ranges)] = t
+            futures[pool.submit(_task, bundle, t, objectives, ranges)] = t
         for fut in pool.as_completed(futures):
             t = futures[fut]
             designs[t] = _result(fut, t)
-            partial.put(_key(t), designs[t])
+            _csvs(study, robot, t, designs[t], csv_root / _key(t), ("initial", *objectives))
+            partial.put(_key(t), designs[t])  # after its CSVs: the file says it is complete
             for name in objectives:
                 done += 1
                 _progress(done, total, res.case_record(name, designs[t], study, "", ""))
         if "shortest" in objectives and len(times) > 1:
             changed = set(times)  # a pass for each cycle time next to one that changed
             for npass in range(NEIGHBOUR_PASSES):
-                changed = _neighbour_pass(pool, designs, times, changed, study, study_path,
+                changed = _neighbour_pass(pool, designs, times, changed, study, robot, bundle,
                                           partial, npass, csv_from)
                 if not changed:
                     break
@@ -392,8 +414,8 @@ def _result(fut, t: float):
         raise RunError(f"t_f = {t:g} s: {type(exc).__name__}: {first}") from None
 
 
-def _neighbour_pass(pool, designs: dict, times: list[float], changed: set, study,
-                    study_path: str, partial, npass: int, csv_from: dict) -> set:
+def _neighbour_pass(pool, designs: dict, times: list[float], changed: set, study, robot,
+                    bundle: Bundle, partial, npass: int, csv_from: dict) -> set:
     """Each cycle time's ``shortest`` tried again from the optima of its neighbours that
     changed in the previous pass (same run); returns the cycle times whose result improved.
     Each result is kept (``partial``) the moment it arrives."""
@@ -410,11 +432,13 @@ def _neighbour_pass(pool, designs: dict, times: list[float], changed: set, study
         if kept is not None:
             results[t] = kept
         else:
-            futures[pool.submit(_neighbour_worker, study_path, t, designs[t], starts,
-                                str(partial.path / "csv" / key))] = t
+            futures[pool.submit(_neighbour_task, bundle, t, designs[t], starts)] = t
     for fut in pool.as_completed(futures):
         t = futures[fut]
         results[t] = _result(fut, t)
+        if results[t][1]:
+            _csvs(study, robot, t, results[t][0], partial.path / "csv" / _key(t, npass),
+                  ("shortest",))
         partial.put(_key(t, npass), results[t])
     for t in sorted(results):  # in t order, whatever order they finished in
         designs[t], was_changed = results[t]

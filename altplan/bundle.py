@@ -1,0 +1,55 @@
+"""Every input file of a study, carried by each task to its worker (issue 9).
+
+A worker on another machine has none of the study's files: the task carries their bytes (the
+study, its robot file, the URDF, the SRDF, the collision meshes), with their layout relative
+to a common folder so that every relative path in them still resolves. A worker writes them
+once per bundle into a temporary folder and loads the study from there.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class Bundle:
+    files: dict = field(hash=False)  # relative path -> bytes
+    study: str  # the study's relative path
+    digest: str  # sha256 over paths and contents
+
+
+def bundle_of(study, study_path) -> Bundle:
+    o = study.origin
+    paths = [Path(study_path), o.robot_path, o.urdf_path, o.srdf_path]
+    text = o.urdf_text or ""
+    if o.urdf_path is not None:  # collision meshes, relative to the URDF
+        for name in re.findall(r'<mesh[^>]*filename="([^"]+)"', text):
+            p = Path(name)
+            paths.append(p if p.is_absolute() else o.urdf_path.parent / p)
+    paths = sorted({Path(p).resolve() for p in paths if p is not None and Path(p).is_file()})
+    root = Path(os.path.commonpath([str(p.parent) for p in paths]))
+    files = {str(p.relative_to(root)): p.read_bytes() for p in paths}
+    h = hashlib.sha256()
+    for k in sorted(files):
+        h.update(k.encode() + b"\0" + files[k])
+    return Bundle(files, str(Path(study_path).resolve().relative_to(root)), h.hexdigest())
+
+
+_MATERIALISED: dict[str, Path] = {}  # digest -> folder, per worker process
+
+
+def materialise(b: Bundle) -> Path:
+    """The study's path in a folder holding the bundle's files (written once per process)."""
+    root = _MATERIALISED.get(b.digest)
+    if root is None:
+        root = Path(tempfile.mkdtemp(prefix="altplan-bundle-"))
+        for rel, data in b.files.items():
+            (root / rel).parent.mkdir(parents=True, exist_ok=True)
+            (root / rel).write_bytes(data)
+        _MATERIALISED[b.digest] = root
+    return root / b.study
