@@ -223,7 +223,15 @@ def _workcell(study: Study, robot) -> dict:
     return out
 
 
-def _progress(done: int, total: int, record: dict, note: str = "") -> None:
+def _bar(total: int):
+    """A progress bar with ETA over the run's cases on a terminal; nothing otherwise (the
+    per-case lines are the log)."""
+    from tqdm import tqdm
+    return tqdm(total=total, file=sys.stderr, unit="case", disable=not sys.stderr.isatty(),
+                leave=False, dynamic_ncols=True)
+
+
+def _progress(done: int, total: int, record: dict, note: str = "", bar=None) -> None:
     """One line per finished case: its status, and a common AF only where life is equal."""
     r = record
     same_tn = max(r["T_n_h"]) - min(r["T_n_h"]) <= 1e-9 * max(r["T_n_h"])
@@ -233,9 +241,14 @@ def _progress(done: int, total: int, record: dict, note: str = "") -> None:
             f"{max(r['af_optimal']):.4g}, unequal T_n)")
     if r["bound"] and r["bound_fraction"] is not None:
         what += f", {100 * r['bound_fraction']:.0f} % of the bound ({r['bound']['joint']})"
-    print(f"[{done}/{total}] t_f = {r['t_f_s']:g} s {r['objective']:<8} {r['equal_life'].upper()}: "
-          f"{r['iterations']} it, {what}, {r['wall_s']:.1f} s" + (f" ({note})" if note else ""),
-          file=sys.stderr, flush=True)
+    line = (f"[{done}/{total}] t_f = {r['t_f_s']:g} s {r['objective']:<8} "
+            f"{r['equal_life'].upper()}: {r['iterations']} it, {what}, {r['wall_s']:.1f} s"
+            + (f" ({note})" if note else ""))
+    if bar is not None and not bar.disable:
+        bar.write(line, file=sys.stderr)
+        bar.update(1)
+    else:
+        print(line, file=sys.stderr, flush=True)
 
 
 def run_study(study_path, outdir, *, objective=None, cycle_times=None, jobs=None,
@@ -318,7 +331,8 @@ def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jo
     csv_from = {t: {name: _key(t) for name in ("initial", *objectives)} for t in times}
     total = len(times) * len(objectives)
     done = 0
-    with workers(min(jobs, len(times)), scheduler) as pool:
+    bar = _bar(total)
+    with bar, workers(min(jobs, len(times)), scheduler) as pool:
         futures = {}
         for t in reversed(times):  # longest first: they take longest, the pool ends evenly
             kept = partial.get(_key(t))
@@ -326,7 +340,8 @@ def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jo
                 designs[t] = kept
                 for name in objectives:
                     done += 1
-                    _progress(done, total, res.case_record(name, kept, study, "", ""), "kept")
+                    _progress(done, total, res.case_record(name, kept, study, "", ""), "kept",
+                              bar)
                 continue
             futures[pool.submit(_task, bundle, t, objectives, ranges)] = t
         for fut in pool.as_completed(futures):
@@ -336,7 +351,7 @@ def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jo
             partial.put(_key(t), designs[t])  # after its CSVs: the file says it is complete
             for name in objectives:
                 done += 1
-                _progress(done, total, res.case_record(name, designs[t], study, "", ""))
+                _progress(done, total, res.case_record(name, designs[t], study, "", ""), "", bar)
         if "shortest" in objectives and len(times) > 1:
             changed = set(times)  # a pass for each cycle time next to one that changed
             for npass in range(NEIGHBOUR_PASSES):
