@@ -1,6 +1,10 @@
 """Shared test helpers (importable as ``from conftest import ...``)."""
 
 import copy
+import shutil
+import subprocess
+import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -33,6 +37,35 @@ def inline_study(path) -> dict:
     return data
 
 
+# Shipped runs started in the background when the session's tests are known: the keep-out study
+# has one cycle time, so its run uses one core for ~110 s; started at collection it overlaps the
+# single-process tests instead of leaving the second core idle.
+BACKGROUND = {"ur5_keepout.yaml": ("2", lambda item: "keep" in item.nodeid)}
+_started: dict = {}
+
+
+def _command(study: str, out: Path, times: str) -> list[str]:
+    return ["run", str(ROOT / "studies" / study), "-o", str(out), "--no-pdf", "--cycle-times",
+            times, "--jobs", "2", "--objective", "both"]
+
+
+def pytest_collection_finish(session):
+    for study, (times, wanted) in BACKGROUND.items():
+        if any(wanted(item) for item in session.items):
+            out = Path(tempfile.mkdtemp(prefix="altplan-bg-")) / "out"
+            proc = subprocess.Popen([sys.executable, "-m", "altplan.cli", *_command(study, out, times)],
+                                    cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+            _started[study] = (proc, out)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    for proc, out in _started.values():
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        shutil.rmtree(out.parent, ignore_errors=True)
+
+
 @pytest.fixture(scope="session")
 def shipped_run(tmp_path_factory):
     """``shipped_run("ur5_payload.yaml")``: the out folder of one run of a shipped study at
@@ -43,12 +76,16 @@ def shipped_run(tmp_path_factory):
     done = {}
 
     def run(study: str) -> Path:
+        if study not in done and study in _started:
+            proc, out = _started[study]
+            err = proc.communicate()[1]
+            assert (out / "results.json").is_file(), err.decode()[-2000:]
+            done[study] = out
         if study not in done:
             out = tmp_path_factory.mktemp(study.replace(".yaml", "")) / "out"
             data = yaml.safe_load((ROOT / "studies" / study).read_text())
             times = "2" if data["motion"]["cycle_times_s"] == [2] else "2,4"
-            main(["run", str(ROOT / "studies" / study), "-o", str(out), "--no-pdf",
-                  "--cycle-times", times, "--jobs", "2", "--objective", "both"])
+            main(_command(study, out, times))
             done[study] = out
         return done[study]
 
