@@ -7,6 +7,7 @@ Cases that did not converge or violate a limit are kept, flagged, and never reco
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import platform
@@ -87,13 +88,26 @@ def _worker(study_path: str, t_f_s: float, objectives: list[str],
     return out
 
 
-def _task(bundle: Bundle, t_f_s: float, objectives: list[str], ranges: bool) -> Design:
-    """One cycle time's design on any worker: the study is loaded from the task's own files."""
-    return _worker(str(materialise(bundle)), t_f_s, objectives, None, None, ranges)
+def _task(bundle: Bundle, t_f_s: float, objectives: list[str], ranges: bool):
+    """One cycle time's design on any worker: the study is loaded from the task's own files.
+    Returns the design and its 1 ms CSVs as bytes (formatting them here, in parallel, kept the
+    driver from taking CPU from the workers, which may also be remote)."""
+    path = str(materialise(bundle))
+    d = _worker(path, t_f_s, objectives, None, None, ranges)
+    return d, _csv_files(path, t_f_s, d, ("initial", *objectives))
 
 
 def _neighbour_task(bundle: Bundle, t_f_s: float, d: Design, starts: list):
-    return _neighbour_worker(str(materialise(bundle)), t_f_s, d, starts)
+    path = str(materialise(bundle))
+    d, changed = _neighbour_worker(path, t_f_s, d, starts)
+    return d, changed, (_csv_files(path, t_f_s, d, ("shortest",)) if changed else {})
+
+
+def _csv_files(study_path: str, t_f_s: float, d: Design, names) -> dict[str, bytes]:
+    _, robot, motion = _case(study_path, t_f_s)
+    return {_csv_name(t_f_s, name): _csv_bytes(robot, motion, motion.initial_x() if
+                                                name == "initial" else d.cases[name].x)
+            for name in names}
 
 
 def _neighbour_worker(study_path: str, t_f_s: float, d: Design, starts: list,
@@ -114,6 +128,10 @@ def _csv_name(t_f_s: float, what: str) -> str:
 
 
 def _write_csv(path: Path, robot, motion: SplineMotion, x) -> None:
+    Path(path).write_bytes(_csv_bytes(robot, motion, x))
+
+
+def _csv_bytes(robot, motion: SplineMotion, x) -> bytes:
     s, tau = sample_motion(robot, motion, x, 1e-3)
     n = robot.dof
     header = ",".join(["t_s"] + [f"q{i}_rad" for i in range(1, n + 1)]
@@ -121,7 +139,9 @@ def _write_csv(path: Path, robot, motion: SplineMotion, x) -> None:
                       + [f"qdd{i}_rad_s2" for i in range(1, n + 1)]
                       + [f"tau{i}_Nm" for i in range(1, n + 1)])
     data = np.column_stack([s.t_s, s.q_rad.T, s.qd_rad_s.T, s.qdd_rad_s2.T, tau.T])
-    np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.10g")
+    buf = io.BytesIO()
+    np.savetxt(buf, data, delimiter=",", header=header, comments="", fmt="%.10g")
+    return buf.getvalue()
 
 
 def _git_commit() -> str | None:
@@ -312,14 +332,11 @@ def _key(t: float, npass: int | None = None) -> str:
     return f"tf_{t:g}" if npass is None else f"pass{npass}_tf_{t:g}"
 
 
-def _csvs(study, robot, t: float, d: Design, folder: Path, names) -> None:
-    """The 1 ms trajectories of one result, written by the driver (workers may be remote)."""
-    q0, qf = poses_rad(study)
-    motion = SplineMotion(q0, qf, t, study.motion.control_points, study.motion.spline_order)
+def _keep_csvs(files: dict[str, bytes], folder: Path) -> None:
+    """A result's CSVs, made by its worker (which may be remote), kept by the driver."""
     folder.mkdir(parents=True, exist_ok=True)
-    for name in names:
-        x = motion.initial_x() if name == "initial" else d.cases[name].x
-        _write_csv(folder / _csv_name(t, name), robot, motion, x)
+    for name, data in files.items():
+        (folder / name).write_bytes(data)
 
 
 def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jobs, pdf, ranges,
@@ -346,8 +363,8 @@ def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jo
             futures[pool.submit(_task, bundle, t, objectives, ranges)] = t
         for fut in pool.as_completed(futures):
             t = futures[fut]
-            designs[t] = _result(fut, t)
-            _csvs(study, robot, t, designs[t], csv_root / _key(t), ("initial", *objectives))
+            designs[t], files = _result(fut, t)
+            _keep_csvs(files, csv_root / _key(t))
             partial.put(_key(t), designs[t])  # after its CSVs: the file says it is complete
             for name in objectives:
                 done += 1
@@ -450,10 +467,9 @@ def _neighbour_pass(pool, designs: dict, times: list[float], changed: set, study
             futures[pool.submit(_neighbour_task, bundle, t, designs[t], starts)] = t
     for fut in pool.as_completed(futures):
         t = futures[fut]
-        results[t] = _result(fut, t)
-        if results[t][1]:
-            _csvs(study, robot, t, results[t][0], partial.path / "csv" / _key(t, npass),
-                  ("shortest",))
+        d, was_changed, files = _result(fut, t)
+        _keep_csvs(files, partial.path / "csv" / _key(t, npass))
+        results[t] = (d, was_changed)
         partial.put(_key(t, npass), results[t])
     for t in sorted(results):  # in t order, whatever order they finished in
         designs[t], was_changed = results[t]
