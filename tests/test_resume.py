@@ -3,7 +3,6 @@ keeps the finished solves; --resume refuses changed options and completes with t
 an uninterrupted run (with another worker count, too)."""
 
 import json
-import os
 import signal
 import subprocess
 import sys
