@@ -70,65 +70,43 @@ def _case(study_path: str, t_f_s: float, control_points: int | None = None):
     return study, build_robot(study), motion
 
 
-def _worker(study_path: str, t_f_s: float, objectives: list[str],
-            control_points: int | None = None, csv_dir: str | None = None,
-            ranges: bool = False) -> Design:
-    """One cycle time, in a worker process (Drake and numpy objects are rebuilt there).
+def _design(study, robot, motion, objectives: list[str], ranges: bool = False) -> Design:
+    return design(robot, motion, objectives, zero_failure_hours(study), _safeguards(study),
+                  study.motion.dt_s, ranges=ranges)
 
-    With ``csv_dir``, also writes the initial and optimal 1 ms trajectories there.
-    """
+
+def _worker(study_path: str, t_f_s: float, objectives: list[str],
+            control_points: int | None = None, ranges: bool = False) -> Design:
+    """One cycle time's design from a study file (the benchmarks' entry point)."""
     study, robot, motion = _case(study_path, t_f_s, control_points)
-    out = design(robot, motion, objectives, zero_failure_hours(study), _safeguards(study),
-                 study.motion.dt_s, ranges=ranges)
-    if csv_dir is not None:
-        Path(csv_dir).mkdir(parents=True, exist_ok=True)
-        _write_csv(Path(csv_dir) / _csv_name(t_f_s, "initial"), robot, motion, motion.initial_x())
-        for name, case in out.cases.items():
-            _write_csv(Path(csv_dir) / _csv_name(t_f_s, name), robot, motion, case.x)
-    return out
+    return _design(study, robot, motion, objectives, ranges)
 
 
 def _task(bundle: Bundle, t_f_s: float, objectives: list[str], ranges: bool):
     """One cycle time's design on any worker: the study is loaded from the task's own files.
-    Returns the design and its 1 ms CSVs as bytes (formatting them here, in parallel, kept the
-    driver from taking CPU from the workers, which may also be remote)."""
-    path = str(materialise(bundle))
-    d = _worker(path, t_f_s, objectives, None, None, ranges)
-    return d, _csv_files(path, t_f_s, d, ("initial", *objectives))
+    Returns the design and its 1 ms CSVs as bytes (formatted here, in parallel, so that the
+    driver takes no CPU from the workers, which may also be remote)."""
+    study, robot, motion = _case(str(materialise(bundle)), t_f_s)
+    d = _design(study, robot, motion, objectives, ranges)
+    return d, _csv_files(robot, motion, d, ("initial", *objectives))
 
 
 def _neighbour_task(bundle: Bundle, t_f_s: float, d: Design, starts: list):
-    path = str(materialise(bundle))
-    d, changed = _neighbour_worker(path, t_f_s, d, starts)
-    return d, changed, (_csv_files(path, t_f_s, d, ("shortest",)) if changed else {})
-
-
-def _csv_files(study_path: str, t_f_s: float, d: Design, names) -> dict[str, bytes]:
-    _, robot, motion = _case(study_path, t_f_s)
-    return {_csv_name(t_f_s, name): _csv_bytes(robot, motion, motion.initial_x() if
-                                                name == "initial" else d.cases[name].x)
-            for name in names}
-
-
-def _neighbour_worker(study_path: str, t_f_s: float, d: Design, starts: list,
-                      csv_dir: str | None = None) -> tuple[Design, bool]:
     """Second pass of one cycle time: ``shortest`` from the neighbouring cycle times' optima."""
-    study, robot, motion = _case(study_path, t_f_s)
+    study, robot, motion = _case(str(materialise(bundle)), t_f_s)
     changed = improve_from(robot, motion, zero_failure_hours(study), _safeguards(study),
                            study.motion.dt_s, d, starts)
-    if changed and csv_dir is not None:
-        Path(csv_dir).mkdir(parents=True, exist_ok=True)
-        _write_csv(Path(csv_dir) / _csv_name(t_f_s, "shortest"), robot, motion,
-                   d.cases["shortest"].x)
-    return d, changed
+    return d, changed, (_csv_files(robot, motion, d, ("shortest",)) if changed else {})
+
+
+def _csv_files(robot, motion: SplineMotion, d: Design, names) -> dict[str, bytes]:
+    return {_csv_name(motion.t_f_s, name): _csv_bytes(robot, motion, motion.initial_x() if
+                                                      name == "initial" else d.cases[name].x)
+            for name in names}
 
 
 def _csv_name(t_f_s: float, what: str) -> str:
     return f"tf_{t_f_s:g}_{what}.csv"
-
-
-def _write_csv(path: Path, robot, motion: SplineMotion, x) -> None:
-    Path(path).write_bytes(_csv_bytes(robot, motion, x))
 
 
 def _csv_bytes(robot, motion: SplineMotion, x) -> bytes:

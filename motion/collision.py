@@ -26,6 +26,8 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 
+from .urdf import rpy_matrix
+
 FLOOR, PAYLOAD = "floor", "payload"
 
 
@@ -65,15 +67,6 @@ class Geometry:
     workcell: Workcell
     ignored: tuple[tuple[str, str, str], ...] = ()  # (body, body, why): SRDF or study
     payload: PayloadShape | None = None
-
-
-def _rpy(rpy_rad) -> np.ndarray:
-    r, p, y = rpy_rad
-    cx, sx, cy, sy, cz, sz = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
 
 
 def _hull(mesh, coal):
@@ -137,7 +130,7 @@ class Scene:
         floor = coal.Halfspace(np.array([0.0, 0.0, 1.0]), float(w.floor_z_m))
         world.append((FLOOR, floor, pin.SE3.Identity()))
         for b in w.boxes:
-            X = pin.SE3(_rpy(np.radians(b.rpy_deg)), np.asarray(b.center_m, float))
+            X = pin.SE3(rpy_matrix(np.radians(b.rpy_deg)), np.asarray(b.center_m, float))
             world.append((b.name, coal.Box(*b.size_m), X))
         for name, shape, X in world:
             gm.addGeometryObject(pin.GeometryObject(name, 0, 0, X, shape))

@@ -113,7 +113,7 @@ def link_names(root: ET.Element) -> list[str]:
     return [el.get("name") for el in root.findall("link")]
 
 
-def _rpy_matrix(rpy) -> np.ndarray:
+def rpy_matrix(rpy) -> np.ndarray:
     """URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p),
@@ -124,7 +124,7 @@ def _rpy_matrix(rpy) -> np.ndarray:
 
 
 def _matrix_rpy(R) -> tuple[float, float, float]:
-    """Inverse of :func:`_rpy_matrix` (pitch in [-pi/2, pi/2])."""
+    """Inverse of :func:`rpy_matrix` (pitch in [-pi/2, pi/2])."""
     pitch = math.asin(max(-1.0, min(1.0, -R[2, 0])))
     if abs(R[2, 0]) < 1.0 - 1e-12:
         return math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])
@@ -167,7 +167,7 @@ def lock(text: str, locked: dict[str, float], where: str = "robot.locked_joints"
         if not np.linalg.norm(axis) > 0:
             raise UrdfError(f"robot.urdf: joint {name!r} <axis xyz>: must not be zero")
         axis = axis / np.linalg.norm(axis)
-        R = _rpy_matrix(rpy)
+        R = rpy_matrix(rpy)
         if j.type == "prismatic":
             xyz = xyz + R @ (axis * value)
         else:

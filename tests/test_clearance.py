@@ -173,9 +173,9 @@ def check_independently(out: Path, study_path: Path) -> None:
 
 
 def _pose(b):
-    from motion.collision import _rpy
+    from motion.urdf import rpy_matrix
     T = np.eye(4)
-    T[:3, :3] = _rpy(np.radians(b.rpy_deg))
+    T[:3, :3] = rpy_matrix(np.radians(b.rpy_deg))
     T[:3, 3] = b.center_m
     return T
 
