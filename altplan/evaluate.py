@@ -12,6 +12,7 @@ from motion.load import LoadModel
 from motion.solver import sample_motion
 from motion.trajectory import SplineMotion
 
+from .search import first_times
 from .study import build_robot, load_study, poses_rad
 
 PEAK_DT_S = 1e-3
@@ -22,7 +23,7 @@ def initial_case(robot, q0, qf, t_f_s: float, n_ctrl: int, dt_s: float) -> dict:
     x = motion.initial_x()
     af = LoadModel(robot, motion, dt_s).evaluate(x, grad=False).af
     s, tau = sample_motion(robot, motion, x, PEAK_DT_S)
-    return {"t_f_s": float(t_f_s), "af_initial": af.tolist(),
+    return {"t_f_s": float(t_f_s), "control_points": int(n_ctrl), "af_initial": af.tolist(),
             "peak_torque_ratio": (np.abs(tau).max(axis=1) / robot.tau_max_Nm).tolist(),
             "peak_speed_ratio": (np.abs(s.qd_rad_s).max(axis=1) / robot.qd_max_rad_s).tolist()}
 
@@ -33,8 +34,8 @@ def evaluate_study(path) -> dict:
     q0, qf = poses_rad(study)
     m = study.motion
     return {"study": study.name, "joints": [j.name for j in robot.joints],
-            "cases": [initial_case(robot, q0, qf, t, m.control_points, m.dt_s)
-                      for t in m.cycle_times_s]}
+            "cases": [initial_case(robot, q0, qf, t, n, m.dt_s) for n in m.control_points_list()
+                      for t in first_times(m)]}
 
 
 def format_table(result: dict) -> str:
@@ -44,11 +45,16 @@ def format_table(result: dict) -> str:
     lines = [f"study {result['study']}: initial (uniform) motion", head, "-" * len(head)]
     rows = (("AF", "af_initial", ".4e"), ("peak |tau|/tau_max", "peak_torque_ratio", ".3f"),
             ("peak |qd|/qd_max", "peak_speed_ratio", ".3f"))
+    prev = None
+    several_m = len({c["control_points"] for c in cases}) > 1
     for c in cases:
+        if several_m and c["control_points"] != prev:
+            lines.append(f"m = {c['control_points']} control points per joint")
+        prev = c["control_points"]
         for i, (label, key, fmt) in enumerate(rows):
             t = f"{c['t_f_s']:8.2f}" if i == 0 else " " * 8
             lines.append(f"{t}  {label:<18}" + "".join(f"{v:{w}{fmt}}" for v in c[key]))
-    flags = [f"t_f = {c['t_f_s']:g} s: {names[i]} {what} over its limit"
+    flags = [f"t_f = {c['t_f_s']:g} s, m = {c['control_points']}: {names[i]} {what} over its limit"
              for c in cases for key, what in (("peak_torque_ratio", "torque"),
                                                ("peak_speed_ratio", "speed"))
              for i, v in enumerate(c[key]) if v > 1.001]

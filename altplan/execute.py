@@ -21,7 +21,7 @@ process group, and the driver, not each worker, decides what happens.
 from __future__ import annotations
 
 import signal
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
 from contextlib import contextmanager
 
 
@@ -56,6 +56,7 @@ class Workers:
 
     def __init__(self, jobs: int):
         self.pool = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init)
+        self.slots = jobs  # tasks that run at once
 
     def __enter__(self) -> "Workers":
         return self
@@ -66,6 +67,11 @@ class Workers:
     @staticmethod
     def as_completed(futures):
         return as_completed(futures)
+
+    @staticmethod
+    def wait_any(futures) -> set:
+        """The futures of ``futures`` that are done, after waiting for at least one."""
+        return wait(list(futures), return_when=FIRST_COMPLETED).done
 
     def stop(self) -> None:
         """Kill every worker process now and drop the queued work."""
@@ -106,6 +112,9 @@ class DaskWorkers:
             except OSError as exc:
                 from .errors import RunError
                 raise RunError(f"--scheduler: cannot reach {scheduler}: {exc}") from None
+        # tasks that run at once: the cluster's worker threads (at least one)
+        self.slots = max(1, sum(self.client.nthreads().values())) if self.cluster is None \
+            else jobs
         self.futures = []
 
     def __enter__(self) -> "DaskWorkers":
@@ -120,6 +129,11 @@ class DaskWorkers:
     def as_completed(futures):
         from distributed import as_completed as dask_as_completed
         return dask_as_completed(list(futures))
+
+    @staticmethod
+    def wait_any(futures) -> set:
+        from distributed import wait as dask_wait
+        return set(dask_wait(list(futures), return_when="FIRST_COMPLETED").done)
 
     def stop(self) -> None:
         try:

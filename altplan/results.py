@@ -108,8 +108,8 @@ def sample_size_within(case: dict, study, days: float) -> int | None:
     return int(np.max(n))
 
 
-def case_record(name: str, design: Design, study, csv: str, csv0: str) -> dict:
-    """One case of results.json (docs/results.md)."""
+def case_record(name: str, design: Design, study, csv: str, csv0: str, point=None) -> dict:
+    """One case of results.json (docs/results.md); ``point`` gives its m and start."""
     c = design.cases[name]
     names = [j.name for j in study.joints]
     v = c.verification
@@ -121,6 +121,8 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str) -> dict:
     level = float(np.min(af / c.T_n_h))
     return {
         "t_f_s": c.t_f_s, "objective": c.objective,
+        "control_points": None if point is None else point.m,
+        "start": 0 if point is None else point.start,
         "equal_life": status, "status_reason": reason, "advice": advice,
         "converged": bool(c.converged_equal), "feasible": bool(c.feasible),
         "message": c.solve.message if c.converged_equal or not c.solve.converged else

@@ -7,6 +7,8 @@ Cases that did not converge or violate a limit are kept, flagged, and never reco
 
 from __future__ import annotations
 
+import copy
+import heapq
 import io
 import json
 import os
@@ -25,15 +27,18 @@ import reliability.testplan as tp
 from motion.collision import robot_scene
 from motion.objective import Safeguards
 from motion.solver import sample_motion
-from motion.testmode import Design, design, improve_from
+from motion.ranges import merged, reach_joint, witnessed
+from motion.testmode import Design, add_ranges, design, improve_from, range_starts, seeded
 from motion.trajectory import SplineMotion
 
 from . import __version__
 from . import results as res
+from . import search
 from .errors import RunError
 from .bundle import Bundle, bundle_of, materialise
 from .execute import Stopped, stop_signals, workers
 from .resume import Partial
+from .search import Point
 from .study import (MIN_SAMPLES, Study, StudyError, build_robot, load_study, on_grid,
                     poses_rad, robot_file, sha256)
 
@@ -59,18 +64,21 @@ def _safeguards(study: Study) -> Safeguards:
 # Passes of "shortest from the neighbouring cycle times' optima": paper robot, m = 10, the first
 # pass raised 4 of 9 cycle times (e.g. 6 s: 46 -> 59 % of the bound), later ones fewer.
 NEIGHBOUR_PASSES = 3
+# Bisection rounds of a cycle-time search: [2, 10] s in steps of 2 s reaches 0.25 s in 3.
+MAX_REFINE_ROUNDS = 8
 
 
-def _case(study_path: str, t_f_s: float, control_points: int | None = None):
-    """Study, robot and spline motion of one cycle time, rebuilt in a worker process."""
+def _case(study_path: str, t_f_s: float, control_points: int | None = None, start: int = 0):
+    """Study, robot and spline motion of one case, rebuilt in a worker process."""
     study = load_study(study_path)
     q0, qf = poses_rad(study)
-    motion = SplineMotion(q0, qf, t_f_s, control_points or study.motion.control_points,
+    robot = build_robot(study)
+    motion = SplineMotion(q0, qf, t_f_s, control_points or study.motion.control_points_list()[0],
                           study.motion.spline_order)
-    return study, build_robot(study), motion
+    return study, robot, seeded(robot, motion, start)
 
 
-def _design(study, robot, motion, objectives: list[str], ranges: bool = False) -> Design:
+def _design(study, robot, motion, objectives: list[str], ranges: bool | None = None) -> Design:
     return design(robot, motion, objectives, zero_failure_hours(study), _safeguards(study),
                   study.motion.dt_s, ranges=ranges)
 
@@ -79,34 +87,67 @@ def _worker(study_path: str, t_f_s: float, objectives: list[str],
             control_points: int | None = None, ranges: bool = False) -> Design:
     """One cycle time's design from a study file (the benchmarks' entry point)."""
     study, robot, motion = _case(study_path, t_f_s, control_points)
-    return _design(study, robot, motion, objectives, ranges)
+    return _design(study, robot, motion, objectives, True if ranges else None)
 
 
-def _task(bundle: Bundle, t_f_s: float, objectives: list[str], ranges: bool):
-    """One cycle time's design on any worker: the study is loaded from the task's own files.
+def _task(bundle: Bundle, p: Point, objectives: list[str], ranges: bool | None, starts=()):
+    """One case's design on any worker: the study is loaded from the task's own files; then
+    ``shortest`` is tried from ``starts`` too (a searched cycle time: its neighbours' optima).
     Returns the design and its 1 ms CSVs as bytes (formatted here, in parallel, so that the
     driver takes no CPU from the workers, which may also be remote)."""
-    study, robot, motion = _case(str(materialise(bundle)), t_f_s)
+    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
     d = _design(study, robot, motion, objectives, ranges)
+    if starts:
+        improve_from(robot, motion, zero_failure_hours(study), _safeguards(study),
+                     study.motion.dt_s, d, list(starts))
     return d, _csv_files(robot, motion, d, ("initial", *objectives))
 
 
-def _neighbour_task(bundle: Bundle, t_f_s: float, d: Design, starts: list):
-    """Second pass of one cycle time: ``shortest`` from the neighbouring cycle times' optima."""
-    study, robot, motion = _case(str(materialise(bundle)), t_f_s)
+def _neighbour_task(bundle: Bundle, p: Point, d: Design, starts: list):
+    """A later pass of one case: ``shortest`` from the neighbouring cycle times' optima."""
+    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
     changed = improve_from(robot, motion, zero_failure_hours(study), _safeguards(study),
                            study.motion.dt_s, d, starts)
     return d, changed, (_csv_files(robot, motion, d, ("shortest",)) if changed else {})
 
 
+def _reach_task(bundle: Bundle, p: Point, d: Design, j: int, sense: float, base):
+    """One joint's maximum or minimum for the bound of a searched series' best case, from the
+    design's modes; ``base``: the ranges so far (None: the maxima, which go first)."""
+    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    starts = range_starts(motion, d)
+    ranges = copy.deepcopy(base) if base is not None else witnessed(
+        robot, motion, _safeguards(study), starts)
+    reach_joint(robot, motion, zero_failure_hours(study), _safeguards(study), study.motion.dt_s,
+                j, sense, starts, ranges, af_initial=d.cases[next(iter(d.cases))].af_initial)
+    return ranges, {}
+
+
+def _bound_task(bundle: Bundle, p: Point, d: Design, ranges):
+    """The joints' ranges (the bound) of a searched series' best case, and max-min routes
+    from the motions that maximise each joint (:func:`motion.testmode.add_ranges`)."""
+    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    changed = add_ranges(robot, motion, zero_failure_hours(study), _safeguards(study),
+                         study.motion.dt_s, d, ranges=ranges)
+    return d, changed, (_csv_files(robot, motion, d, ("shortest",)) if changed else {})
+
+
 def _csv_files(robot, motion: SplineMotion, d: Design, names) -> dict[str, bytes]:
-    return {_csv_name(motion.t_f_s, name): _csv_bytes(robot, motion, motion.initial_x() if
-                                                      name == "initial" else d.cases[name].x)
-            for name in names}
+    """``{what: CSV bytes}``; the driver names the files (:class:`_Names`)."""
+    return {name: _csv_bytes(robot, motion, motion.initial_x() if name == "initial"
+                             else d.cases[name].x) for name in names}
 
 
-def _csv_name(t_f_s: float, what: str) -> str:
-    return f"tf_{t_f_s:g}_{what}.csv"
+class _Names:
+    """Public trajectory file names: ``tf_2_shortest.csv``, with ``_m15`` when the study has
+    several control-point counts and ``_start1`` when it has several starts."""
+
+    def __init__(self, spec):
+        self.m, self.starts = len(spec.control_points_list()) > 1, spec.starts > 1
+
+    def __call__(self, p: Point, what: str) -> str:
+        return (f"tf_{p.t_f_s:g}" + (f"_m{p.m}" if self.m else "")
+                + (f"_start{p.start}" if self.starts else "") + f"_{what}.csv")
 
 
 def _csv_bytes(robot, motion: SplineMotion, x) -> bytes:
@@ -156,7 +197,8 @@ def _payload(robot) -> dict | None:
             "inertia_kgm2": [list(r) for r in p.body.inertia_cog_kgm2]}
 
 
-def _inputs(study: Study, robot, objectives: list[str], cycle_times: list[float]) -> dict:
+def _inputs(study: Study, robot, objectives: list[str], cycle_times: list[float],
+            searched: bool) -> dict:
     joints = []
     margin, rate = study.per_joint("torque_margin"), study.per_joint("torque_rate_max_Nm_s")
     sources = study.origin.limit_sources
@@ -187,8 +229,16 @@ def _inputs(study: Study, robot, objectives: list[str], cycle_times: list[float]
                   "model_notes": list(robot.model_notes)},
         "joints": joints, "reliability": study.reliability.model_dump(),
         "workcell": _workcell(study, robot),
-        "motion": {"control_points": m.control_points, "spline_order": m.spline_order,
-                   "dt_s": m.dt_s, "cycle_times_s": cycle_times, "objectives": objectives,
+        "motion": {"control_points": m.control_points_list(), "spline_order": m.spline_order,
+                   "dt_s": m.dt_s, "cycle_times_s": cycle_times, "starts": m.starts,
+                   "cycle_time_search": None if not searched else {
+                       "min_s": m.cycle_times_s.min_s, "max_s": m.cycle_times_s.max_s,
+                       "resolution_s": search.resolution_s(m),
+                       "coarse_points": search.COARSE_POINTS,
+                       "method": "coarse grid, then bisection of the gaps next to each "
+                                 "series' best cycle time; the joints' ranges (bound) at each "
+                                 "series' best"},
+                   "objectives": objectives,
                    "objective_descriptions": {
                        "equalize": "the paper's: minimise log(AM/GM) of the joints' AFs plus a "
                                    "torque-overrun penalty (Eqs. 16, 28, 36), equal AFs imposed",
@@ -229,9 +279,13 @@ def _bar(total: int):
                 leave=False, dynamic_ncols=True)
 
 
-def _progress(done: int, total: int, record: dict, note: str = "", bar=None) -> None:
-    """One line per finished case: its status, and a common AF only where life is equal."""
+def _progress(done: int, total: int, record: dict, note: str = "", bar=None,
+              variants: bool = False) -> None:
+    """One line per finished case: its status, and a common AF only where life is equal;
+    with ``variants`` (several m or starts) its m and start too."""
     r = record
+    where = f"t_f = {r['t_f_s']:g} s" + (f" m = {r['control_points']}" if variants else "") + (
+        f" start {r['start']}" if variants and r["start"] else "")
     same_tn = max(r["T_n_h"]) - min(r["T_n_h"]) <= 1e-9 * max(r["T_n_h"])
     what = (f"AF mean {r['af_mean']:.4g} (not equal, T_accel CV {100 * r['T_accel_cv']:.3g} %)"
             if r["equal_life"] != res.FOUND else f"common AF {r['af_mean']:.4g}" if same_tn else
@@ -239,10 +293,11 @@ def _progress(done: int, total: int, record: dict, note: str = "", bar=None) -> 
             f"{max(r['af_optimal']):.4g}, unequal T_n)")
     if r["bound"] and r["bound_fraction"] is not None:
         what += f", {100 * r['bound_fraction']:.0f} % of the bound ({r['bound']['joint']})"
-    line = (f"[{done}/{total}] t_f = {r['t_f_s']:g} s {r['objective']:<8} "
+    line = (f"[{done}/{total}] {where} {r['objective']:<8} "
             f"{r['equal_life'].upper()}: {r['iterations']} it, {what}, {r['wall_s']:.1f} s"
             + (f" ({note})" if note else ""))
     if bar is not None and not bar.disable:
+        bar.total = max(bar.total, total)  # a search adds cases as it goes
         bar.write(line, file=sys.stderr)
         bar.update(1)
     else:
@@ -259,10 +314,11 @@ def run_study(study_path, outdir, *, objective=None, cycle_times=None, jobs=None
     zero_failure_hours(study)  # validates the reliability inputs before any work starts
     objectives = (list(study.motion.objectives) if objective is None else
                   ["equalize", "shortest"] if objective == "both" else [objective])
-    times = sorted({round(float(t), 9) for t in (cycle_times or study.motion.cycle_times_s)})
     objectives = list(dict.fromkeys(objectives))
     if cycle_times:
-        _check_grid(times, study.motion.dt_s)
+        _check_grid(sorted(cycle_times), study.motion.dt_s)
+    # a list given on the command line replaces the study's list or search
+    times = sorted({round(float(t), 9) for t in cycle_times}) if cycle_times else None
     if Path(outdir).exists() and not Path(outdir).is_dir():
         raise StudyError(f"-o/--outdir: {str(outdir)!r} exists and is not a directory")
     jobs = jobs or os.cpu_count() or 1
@@ -301,66 +357,46 @@ def _manifest(study: Study, study_path: str, objectives, times, ranges) -> dict:
     files = {"study file": study_path, "robot file": o.robot_path, "URDF": o.urdf_path,
              "SRDF": o.srdf_path}
     out = {f"{k} sha256": sha256(v) for k, v in files.items() if v is not None}
-    out.update({"objectives": objectives, "cycle times": times, "ranges": bool(ranges),
+    m = study.motion
+    out.update({"objectives": objectives, "cycle times": times or (
+                    m.cycle_times_s.model_dump() if m.searched else m.cycle_times_s),
+                "control points": m.control_points_list(), "starts": m.starts,
+                "ranges": bool(ranges),
                 "altplan version": __version__, "git commit": _git_commit()})
     return out
-
-
-def _key(t: float, npass: int | None = None) -> str:
-    return f"tf_{t:g}" if npass is None else f"pass{npass}_tf_{t:g}"
 
 
 def _keep_csvs(files: dict[str, bytes], folder: Path) -> None:
     """A result's CSVs, made by its worker (which may be remote), kept by the driver."""
     folder.mkdir(parents=True, exist_ok=True)
-    for name, data in files.items():
-        (folder / name).write_bytes(data)
+    for what, data in files.items():
+        (folder / f"{what}.csv").write_bytes(data)
 
 
 def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jobs, pdf, ranges,
          t_start, scheduler) -> int:
     (stage / "trajectories").mkdir()
-    csv_root = partial.path / "csv"
-    bundle = bundle_of(study, study_path)
-    designs: dict[float, Design] = {}
-    csv_from = {t: {name: _key(t) for name in ("initial", *objectives)} for t in times}
-    total = len(times) * len(objectives)
-    done = 0
-    bar = _bar(total)
-    with bar, workers(min(jobs, len(times)), scheduler) as pool:
-        futures = {}
-        for t in reversed(times):  # longest first: they take longest, the pool ends evenly
-            kept = partial.get(_key(t))
-            if kept is not None:
-                designs[t] = kept
-                for name in objectives:
-                    done += 1
-                    _progress(done, total, res.case_record(name, kept, study, "", ""), "kept",
-                              bar)
-                continue
-            futures[pool.submit(_task, bundle, t, objectives, ranges)] = t
-        for fut in pool.as_completed(futures):
-            t = futures[fut]
-            designs[t], files = _result(fut, t)
-            _keep_csvs(files, csv_root / _key(t))
-            partial.put(_key(t), designs[t])  # after its CSVs: the file says it is complete
-            for name in objectives:
-                done += 1
-                _progress(done, total, res.case_record(name, designs[t], study, "", ""), "", bar)
-        if "shortest" in objectives and len(times) > 1:
-            changed = set(times)  # a pass for each cycle time next to one that changed
-            for npass in range(NEIGHBOUR_PASSES):
-                changed = _neighbour_pass(pool, designs, times, changed, study, robot, bundle,
-                                          partial, npass, csv_from)
-                if not changed:
-                    break
-    for t in times:
-        for name, key in csv_from[t].items():
-            shutil.copyfile(csv_root / key / _csv_name(t, name),
-                            stage / "trajectories" / _csv_name(t, name))
-    cases = [res.case_record(name, designs[t], study, f"trajectories/{_csv_name(t, name)}",
-                             f"trajectories/{_csv_name(t, 'initial')}")
-             for t in sorted(designs) for name in objectives]
+    spec = study.motion
+    searched = spec.searched and not times
+    first = search.first_points(spec, times)
+    # a search finds the bound only where it matters (each series' best case): the ranges are
+    # 75 % of a design's time (paper robot, m = 20, t_f = 2 s: 233 of 302 s)
+    run = _Driver(study, objectives, partial, bundle_of(study, study_path), searched, ranges)
+    with run.bar, workers(min(jobs, len(first)), scheduler) as pool:
+        run.pool = pool
+        run.run(first)
+    names = _Names(spec)
+    cases = []
+    for p in sorted(run.designs):
+        for what in ("initial", *objectives):
+            shutil.copyfile(partial.path / "csv" / run.csv_from[p][what] / f"{what}.csv",
+                            stage / "trajectories" / names(p, what))
+        cases += [res.case_record(name, run.designs[p], study,
+                                  f"trajectories/{names(p, name)}",
+                                  f"trajectories/{names(p, 'initial')}", p)
+                  for name in objectives]
+    cases.sort(key=lambda c: (c["t_f_s"], c["control_points"], c["start"]))
+    times_done = sorted({p.t_f_s for p in run.designs})
     limit_days = study.reliability.max_calendar_days
     best, rec = res.shortest_found(cases), res.recommend(cases, limit_days)
     doc = {"study": study.name, "description": study.description,
@@ -376,7 +412,7 @@ def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jo
                           "versions": _versions(),
                           "run_date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
                           "wall_s": None, "jobs": jobs, "host_cores": os.cpu_count()},
-           "inputs": _inputs(study, robot, objectives, times),
+           "inputs": _inputs(study, robot, objectives, times_done, searched),
            "recommended": None if rec is None else
            {"t_f_s": cases[rec]["t_f_s"], "objective": cases[rec]["objective"], "index": rec},
            "shortest_found": None if best is None else
@@ -397,14 +433,16 @@ def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jo
     partial.remove()
     bad = [c for c in cases if c["equal_life"] != res.FOUND]
     for c in bad:
-        print(f"altplan: t_f = {c['t_f_s']:g} s {c['objective']}: {c['equal_life'].upper()}: "
+        print(f"altplan: t_f = {c['t_f_s']:g} s{_m_of(c, cases)} {c['objective']}: "
+              f"{c['equal_life'].upper()}: "
               f"{c['status_reason']}" + (f"; try: {'; '.join(c['advice'])}" if c["advice"] else ""),
               file=sys.stderr)
     if best is None:
         summary = "no equal-life test mode was found: no test can be recommended"
     else:
         b = cases[best]
-        summary = (f"t_f = {b['t_f_s']:g} s {b['objective']}, {b['test_hours']:.1f} test hours "
+        summary = (f"t_f = {b['t_f_s']:g} s{_m_of(b, cases)} {b['objective']}, "
+                   f"{b['test_hours']:.1f} test hours "
                    f"({b['calendar_days']:.0f} days), {b['cycles']} cycles")
         summary = ("recommended: " + summary if rec is not None else
                    f"shortest plan found: {summary}, longer than reliability.max_calendar_days = "
@@ -416,49 +454,221 @@ def _run(study, study_path, robot, outdir, stage, partial, objectives, times, jo
     return 1 if bad else 0
 
 
-def _result(fut, t: float):
+def _m_of(c: dict, cases: list[dict]) -> str:
+    """", m = 15" (and the start) when the run has several; else nothing."""
+    out = f", m = {c['control_points']}" if len({x["control_points"] for x in cases}) > 1 else ""
+    return out + (f", start {c['start']}" if len({x["start"] for x in cases}) > 1 else "")
+
+
+def _result(fut, p: Point):
     try:
         return fut.result()
     except Exception as exc:  # one failed case stops the run at once, no traceback
         first = (str(exc).strip().splitlines() or [""])[0]
-        raise RunError(f"t_f = {t:g} s: {type(exc).__name__}: {first}") from None
+        raise RunError(f"t_f = {p.t_f_s:g} s, m = {p.m}: {type(exc).__name__}: {first}") from None
 
 
-def _neighbour_pass(pool, designs: dict, times: list[float], changed: set, study, robot,
-                    bundle: Bundle, partial, npass: int, csv_from: dict) -> set:
-    """Each cycle time's ``shortest`` tried again from the optima of its neighbours that
-    changed in the previous pass (same run); returns the cycle times whose result improved.
-    Each result is kept (``partial``) the moment it arrives."""
-    futures, improved, results = {}, set(), {}
-    for i, t in enumerate(times):
-        starts = [(f"the shortest optimum of the neighbouring cycle time {times[k]:g} s",
-                   designs[times[k]].cases["shortest"].x)
-                  for k in (i - 1, i + 1) if 0 <= k < len(times) and times[k] in changed
-                  and designs[times[k]].cases["shortest"].feasible]
-        if not starts:
-            continue
-        key = _key(t, npass)
-        kept = partial.get(key)
-        if kept is not None:
-            results[t] = kept
+class _Driver:
+    """The run's state on the driver: one design per case (:class:`Point`), which partial
+    folder holds each of its CSVs, the progress; every result is kept the moment it arrives.
+
+    Each series (one m and one start) goes through its phases on its own -- designs, passes from
+    the neighbouring cycle times' optima, bisection rounds, the bound at its best case -- so no
+    worker waits for another series to finish a phase. A series' decisions depend only on its
+    own results, so the cases are the same for any number of workers and completion order.
+    """
+
+    def __init__(self, study, objectives, partial, bundle, searched: bool, ranges: bool):
+        self.study, self.objectives, self.partial, self.bundle = study, objectives, partial, bundle
+        self.searched, self.ranges = searched, bool(ranges)
+        spec = study.motion
+        self.variants = len(spec.control_points_list()) > 1 or spec.starts > 1
+        self.designs: dict[Point, Design] = {}
+        self.csv_from: dict[Point, dict[str, str]] = {}
+        self.done = self.total = 0
+        self.bar = _bar(0)
+        self.pool = None
+        self.running: dict = {}  # future -> (series, key, point)
+        self.ready: list = []  # heap of jobs waiting for a free worker, most costly first
+        self.seq = 0
+        self.phase: dict[tuple, dict] = {}  # series -> {"name", "pending", "results", "npass"}
+        self.rounds: dict[tuple, int] = {}  # series -> bisection rounds so far
+
+    def run(self, first: list[Point]) -> None:
+        for series in sorted({p.series for p in first}):
+            self._designs(series, [p for p in first if p.series == series], "designs")
+        while self.running or self.ready:
+            # Only as many tasks as workers are handed out, the most costly first (more
+            # control points, longer t_f): the series of m = 20 is the run's critical path.
+            while self.ready and len(self.running) < self.pool.slots:
+                *_, series, key, p, task, args = heapq.heappop(self.ready)
+                self.running[self.pool.submit(task, self.bundle, p, *args)] = (series, key, p)
+            for fut in sorted(self.pool.wait_any(self.running), key=lambda f: self.running[f][1]):
+                series, key, p = self.running.pop(fut)
+                self._arrived(series, key, p, _result(fut, p), fresh=True)
+
+    # -- jobs: submitted, or taken from the partial folder of a stopped run
+    def _jobs(self, series, name: str, jobs: list, npass: int = 0, **extra) -> bool:
+        """Start phase ``name`` of ``series`` with ``jobs`` [(key, point, task, args)]; jobs
+        a stopped run kept are taken as they are (the phase may end inside this call)."""
+        self.phase[series] = {"name": name, "pending": {k for k, *_ in jobs}, "results": {},
+                              "npass": npass, **extra}
+        for key, p, task, args in jobs:
+            kept = self.partial.get(key)
+            if kept is not None:
+                self._arrived(series, key, p, kept, fresh=False)
+            else:
+                self.seq += 1
+                heapq.heappush(self.ready, (-p.m, -p.t_f_s, self.seq, series, key, p, task, args))
+        return bool(jobs)
+
+    def _arrived(self, series, key: str, p: Point, result, fresh: bool) -> None:
+        ph = self.phase[series]
+        if fresh:
+            *value, files = result
+            _keep_csvs(files, self.partial.path / "csv" / key)
+            value = value[0] if len(value) == 1 else tuple(value)
+            self.partial.put(key, value)  # after its CSVs: the file says it is complete
         else:
-            futures[pool.submit(_neighbour_task, bundle, t, designs[t], starts)] = t
-    for fut in pool.as_completed(futures):
-        t = futures[fut]
-        d, was_changed, files = _result(fut, t)
-        _keep_csvs(files, partial.path / "csv" / _key(t, npass))
-        results[t] = (d, was_changed)
-        partial.put(_key(t, npass), results[t])
-    for t in sorted(results):  # in t order, whatever order they finished in
-        designs[t], was_changed = results[t]
-        if was_changed:
-            improved.add(t)
-            csv_from[t]["shortest"] = _key(t, npass)
-            r = res.case_record("shortest", designs[t], study, "", "")
-            print(f"[neighbours] t_f = {t:g} s shortest improved: common level now AF "
-                  f"{min(r['af_optimal']):.4g}" + (f", {100 * r['bound_fraction']:.0f} % of the "
-                  "bound" if r["bound_fraction"] is not None else ""), file=sys.stderr, flush=True)
-    return improved
+            value = result
+        ph["pending"].discard(key)
+        ph["results"][key] = (p, value)
+        if ph["name"] in ("designs", "refine"):
+            self._keep(p, value, key, "" if fresh else "kept")
+        if not ph["pending"]:
+            self._next(series)
+
+    # -- the phases of one series: designs -> neighbour passes -> (search: refine rounds ->
+    # the bound at the best case) -> done
+    def _designs(self, series, points: list[Point], name: str) -> None:
+        self.total += len(points) * len(self.objectives)
+        ranges = self.ranges if self.searched else (True if self.ranges else None)
+        jobs = [(p.key(), p, _task, (self.objectives, ranges,
+                                     self._neighbour_starts(p) if name == "refine" else []))
+                for p in sorted(points, key=lambda p: (-p.t_f_s, p))]  # longest first
+        self._jobs(series, name, jobs)
+
+    def _next(self, series) -> None:
+        ph = self.phase[series]
+        if ph["name"] == "designs":
+            self._neighbours(series, {q for q, _ in ph["results"].values()}, 0)
+        elif ph["name"] == "neighbours":
+            self._neighbours(series, self._apply(ph), ph["npass"] + 1)
+        elif ph["name"] == "refine":
+            self._refine(series)
+        elif ph["name"] == "reachmax":
+            self._reach(series, merged(None, self._values(ph)), -1.0)
+        elif ph["name"] == "reachmin":
+            base = ph["base"]
+            ranges = merged(base, self._values(ph))
+            best = ph["best"]
+            self._jobs(series, "bound", [(f"bound_{best.key()}", best, _bound_task,
+                                          (self.designs[best], ranges))])
+        elif ph["name"] == "bound":
+            self._apply(ph)
+            self.phase[series] = {"name": "done", "pending": set()}
+
+    def _neighbours(self, series, changed: set, npass: int) -> None:
+        """Pass ``npass``: ``shortest`` of each case from the optima of its neighbours that
+        changed in the previous pass (all of them in the first)."""
+        if "shortest" in self.objectives and changed and npass < NEIGHBOUR_PASSES:
+            jobs = [(f"pass{npass}_{p.key()}", p, _neighbour_task, (self.designs[p], starts))
+                    for p in self._points(series)
+                    if (starts := self._neighbour_starts(p, changed))]
+            if self._jobs(series, "neighbours", jobs, npass):
+                return
+        self._refine(series)
+
+    def _refine(self, series) -> None:
+        """A searched series: the next bisection round, or else the bound at its best case."""
+        if self.searched:
+            levels = {p.t_f_s: self.level(p) for p in self._points(series)}
+            new = [Point(*series, t) for t in search.refine(
+                levels, search.resolution_s(self.study.motion), self.study.motion.dt_s)]
+            self.rounds[series] = self.rounds.get(series, 0) + 1
+            if new and self.rounds[series] <= MAX_REFINE_ROUNDS:
+                return self._designs(series, new, "refine")
+            best = self._best(series)
+            if best is not None and self.designs[best].ranges is None:
+                return self._reach(series, None, 1.0, best)
+        self.phase[series] = {"name": "done", "pending": set()}
+
+    def _reach(self, series, base, sense: float, best: Point | None = None) -> None:
+        """The bound at the series' best case, one task per joint: every maximum, then (from
+        their merged ranges) every minimum; then the max-min routes (``bound``)."""
+        best = best or self.phase[series]["best"]
+        word = "max" if sense > 0 else "min"
+        jobs = [(f"reach{word}{j}_{best.key()}", best, _reach_task,
+                 (self.designs[best], j, sense, base)) for j in range(len(self.study.joints))]
+        self._jobs(series, f"reach{word}", jobs, best=best, base=base)
+
+    def _apply(self, ph) -> set:
+        """A pass's results, in t order whatever order they finished in; the improved cases."""
+        improved = set()
+        label = "bound" if ph["name"] == "bound" else "neighbours"
+        for key, (p, (d, was_changed)) in sorted(ph["results"].items(), key=lambda kv: kv[1][0]):
+            self.designs[p] = d
+            if was_changed:
+                improved.add(p)
+                self.csv_from[p]["shortest"] = key
+            if was_changed or label == "bound":
+                r = self._record(p)
+                where = f" m = {p.m}" + (f" start {p.start}" if p.start else "")
+                print(f"[{label}] t_f = {p.t_f_s:g} s{where if self.variants else ''} shortest "
+                      f"{'improved' if was_changed else 'unchanged'}: common level AF "
+                      f"{min(r['af_optimal']):.4g}" + (
+                          f", {100 * r['bound_fraction']:.0f} % of the bound"
+                          if r["bound_fraction"] is not None else ""),
+                      file=sys.stderr, flush=True)
+        return improved
+
+    # -- helpers
+    @staticmethod
+    def _values(ph) -> list:
+        """A phase's results in the order of their keys, whatever order they finished in."""
+        return [v for _, (_, v) in sorted(ph["results"].items())]
+
+    def _points(self, series) -> list[Point]:
+        return sorted((q for q in self.designs if q.series == series), key=lambda q: q.t_f_s)
+
+    def _record(self, p: Point, name: str = "shortest") -> dict:
+        return res.case_record(name, self.designs[p], self.study, "", "", p)
+
+    def level(self, p: Point) -> float | None:
+        """The case's largest common level of equal life (1 / longest T_accel), if found."""
+        found = [r for r in (self._record(p, n) for n in self.objectives)
+                 if r["equal_life"] == res.FOUND]
+        return max((1.0 / max(r["T_accel_h"]) for r in found), default=None)
+
+    def _best(self, series) -> Point | None:
+        """The series' best case; near-ties (0.5 %) to the longer t_f, as the recommendation."""
+        levels = {p: self.level(p) for p in self._points(series)}
+        found = {p: v for p, v in levels.items() if v is not None}
+        if not found:
+            return None
+        top = max(found.values())
+        return max((p for p, v in found.items() if v >= top * (1 - 0.005)),
+                   key=lambda p: p.t_f_s)
+
+    def _keep(self, p: Point, d: Design, key: str, note: str = "") -> None:
+        self.designs[p] = d
+        self.csv_from[p] = {what: key for what in ("initial", *self.objectives)}
+        for name in self.objectives:
+            self.done += 1
+            _progress(self.done, self.total, self._record(p, name), note, self.bar,
+                      self.variants)
+
+    def _neighbour_starts(self, p: Point, among: set | None = None) -> list:
+        """The ``shortest`` optima of the cycle times next to ``p`` in its series (designed
+        ones; only those in ``among`` if given)."""
+        if "shortest" not in self.objectives:
+            return []
+        series = [q for q in self._points(p.series) if q != p]
+        lower = [q for q in series if q.t_f_s < p.t_f_s][-1:]
+        upper = [q for q in series if q.t_f_s > p.t_f_s][:1]
+        return [(f"the shortest optimum of the neighbouring cycle time {q.t_f_s:g} s",
+                 self.designs[q].cases["shortest"].x) for q in lower + upper
+                if (among is None or q in among) and self.designs[q].cases["shortest"].feasible]
 
 
 def _check_grid(times: list[float], dt_s: float) -> None:

@@ -13,7 +13,8 @@ from __future__ import annotations
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
+from pydantic import (BaseModel, ConfigDict, Discriminator, Field, PrivateAttr, Tag,
+                      field_validator, model_validator)
 
 from motion.robot import RigidBody
 from motion.spatial import transform
@@ -251,15 +252,53 @@ MIN_SAMPLES = 20
 Margin = Annotated[float, Field(gt=0, le=1)]
 
 
-def on_grid(t_f_s: float, dt_s: float) -> bool:
+def on_grid(t_f_s: float, dt_s: float, min_samples: int = MIN_SAMPLES) -> bool:
     """A cycle time is usable if it is a multiple of dt_s with at least MIN_SAMPLES steps."""
     k = round(t_f_s / dt_s)
-    return k >= MIN_SAMPLES and abs(k * dt_s - t_f_s) <= 1e-9 * max(t_f_s, 1.0)
+    return k >= min_samples and abs(k * dt_s - t_f_s) <= 1e-9 * max(t_f_s, 1.0)
+
+
+class CycleTimeRange(_Model):
+    """``cycle_times_s: {min_s, max_s}``: the tool searches t_f in this interval (issue 9)."""
+
+    min_s: Pos
+    max_s: Pos
+    resolution_s: Pos | None = Field(
+        None, description="t_f is refined until neighbouring cycle times are this close "
+                          "(a multiple of dt_s; default (max_s - min_s) / 16, at least dt_s)")
+
+    @model_validator(mode="after")
+    def _order(self):
+        if self.max_s < self.min_s:
+            raise ValueError(f"max_s: {self.max_s} s is below min_s = {self.min_s} s; give "
+                             "min_s <= max_s")
+        return self
+
+
+ControlPoints = Annotated[int, Field(ge=5, le=40)]
+
+
+def _either(one, many, is_many):
+    """A union whose branch is chosen by the input's shape, so an error names that branch's
+    field (not the other form's); the ``tag:`` parts are dropped from error paths."""
+    return Annotated[Union[Annotated[one, Tag("tag:one")], Annotated[many, Tag("tag:many")]],
+                     Discriminator(lambda v: "tag:many" if is_many(v) else "tag:one")]
+
+
+CycleTimes = _either(list[Pos], CycleTimeRange, lambda v: isinstance(v, (dict, CycleTimeRange)))
+ControlPointsSpec = _either(ControlPoints, list[ControlPoints], lambda v: isinstance(v, list))
 
 
 class MotionSpec(_Model):
-    cycle_times_s: list[Pos] = Field(min_length=1)
-    control_points: Annotated[int, Field(ge=5, le=40)] = 10
+    cycle_times_s: CycleTimes = Field(
+        description="a list of cycle times, each solved; or {min_s, max_s}: the search "
+                    "chooses t_f in the interval")
+    control_points: ControlPointsSpec = Field(
+        10, description="B-spline control points per joint m; a list (e.g. [10, 15, 20]) "
+                        "designs every m and recommends over all")
+    starts: Annotated[int, Field(ge=1, le=20, strict=True)] = Field(
+        1, description="starts per case: start 0 is the deterministic route set, start k >= 1 "
+                       "replaces the uniform motion by a seeded perturbation of it")
     spline_order: Literal[3] = 3
     dt_s: Pos = 0.01
     objectives: list[Objective] = Field(default=["equalize"], min_length=1)
@@ -272,11 +311,34 @@ class MotionSpec(_Model):
 
     @model_validator(mode="after")
     def _grid(self):
+        if isinstance(self.control_points, list) and not self.control_points:
+            raise ValueError("control_points: list at least one value, e.g. [10, 15]")
+        if isinstance(self.cycle_times_s, CycleTimeRange):
+            r = self.cycle_times_s
+            for key in ("min_s", "max_s", "resolution_s"):
+                t = getattr(r, key)
+                if t is not None and not on_grid(t, self.dt_s, 1 if key == "resolution_s"
+                                                 else MIN_SAMPLES):
+                    raise ValueError(f"cycle_times_s.{key}: {t} s must be a multiple of dt_s = "
+                                     f"{self.dt_s} s" + ("" if key == "resolution_s" else
+                                                         f" with at least {MIN_SAMPLES} samples"))
+            return self
+        if not self.cycle_times_s:
+            raise ValueError("cycle_times_s: list at least one cycle time, or give {min_s, max_s}")
         for i, t in enumerate(self.cycle_times_s):
             if not on_grid(t, self.dt_s):
                 raise ValueError(f"cycle_times_s[{i}]: {t} s must be a multiple of dt_s = "
                                  f"{self.dt_s} s with at least {MIN_SAMPLES} samples")
         return self
+
+    @property
+    def searched(self) -> bool:
+        """Whether the tool chooses t_f (a range) rather than solving a given list."""
+        return isinstance(self.cycle_times_s, CycleTimeRange)
+
+    def control_points_list(self) -> list[int]:
+        m = self.control_points
+        return sorted(set(m)) if isinstance(m, list) else [m]
 
 
 class ReliabilitySpec(_Model):

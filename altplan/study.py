@@ -61,7 +61,7 @@ def _format_loc(loc) -> str:
         if isinstance(part, int):
             out += f"[{part}]"
         elif part in ("screw_table", "urdf", "RobotRef", "tuple[float, float, float]",
-                      "Inertia") or str(part).startswith(("tagged-union", "tuple[")):
+                      "Inertia") or str(part).startswith(("tagged-union", "tuple[", "tag:")):
             continue  # union branch tags add no information
         else:
             out += ("." if out else "") + str(part)

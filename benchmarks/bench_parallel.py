@@ -1,9 +1,12 @@
-"""Benchmark of the run's parallel speed-up (issue 9): the same study with 1 and 2 local workers
-in one run of this script, and the cost of one solve split into dynamics + gradients and the
-rest (SLSQP itself, constraint assembly, verification).
+"""Benchmark of the run's parallel speed-up (issue 9): the same design search with 1 and 2 local
+workers in one run of this script, and the cost of one solve split into dynamics + gradients
+and the rest (SLSQP itself, constraint assembly, verification).
 
-    .venv/bin/python benchmarks/bench_parallel.py [--study studies/yoo2020.yaml]
-        [--objective shortest] [--cycle-times 2,3,4,5,6,7,8,9,10] [--scheduler local]
+    .venv/bin/python benchmarks/bench_parallel.py [--study studies/yoo2020_search.yaml]
+        [--objective shortest|equalize|both] [--cycle-times 2,3] [--scheduler local]
+
+The default is the paper study searched in 2-10 s for m = 10, 15, 20 (~10 min with 2 workers,
+~20 min with 1).
 
 Prints the wall time of each run, the ratio, whether the numbers agree, and for t_f = 2 s the
 split of one ``shortest`` design's time.
@@ -27,7 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 def _run(study: str, out: Path, jobs: int, a) -> tuple[float, list]:
     cmd = [sys.executable, "-m", "altplan.cli", "run", study, "-o", str(out), "--no-pdf",
-           "--objective", a.objective, "--jobs", str(jobs)]
+           "--jobs", str(jobs)] + (["--objective", a.objective] if a.objective else [])
     if a.cycle_times:
         cmd += ["--cycle-times", a.cycle_times]
     if a.scheduler:
@@ -36,7 +39,8 @@ def _run(study: str, out: Path, jobs: int, a) -> tuple[float, list]:
     subprocess.run(cmd, cwd=ROOT, capture_output=True, check=False)
     wall = time.perf_counter() - t0
     doc = json.loads((out / "results.json").read_text())
-    return wall, [(c["t_f_s"], c["objective"], c["af_optimal"]) for c in doc["cases"]]
+    return wall, [(c["t_f_s"], c["control_points"], c["start"], c["objective"], c["af_optimal"])
+                  for c in doc["cases"]]
 
 
 def _split(study: str, t_f_s: float) -> None:
@@ -63,15 +67,16 @@ def _split(study: str, t_f_s: float) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--study", default="studies/yoo2020.yaml")
-    ap.add_argument("--objective", default="shortest")
+    ap.add_argument("--study", default="studies/yoo2020_search.yaml")
+    ap.add_argument("--objective", default=None, help="default: the study's objectives")
     ap.add_argument("--cycle-times", default="")
     ap.add_argument("--scheduler", default=None)
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         w1, n1 = _run(a.study, Path(tmp) / "one", 1, a)
         w2, n2 = _run(a.study, Path(tmp) / "two", 2, a)
-    print(f"{a.study}, objective {a.objective}, cycle times {a.cycle_times or 'the study'}'s")
+    print(f"{a.study}, objective {a.objective or 'the study'}'s, cycle times "
+          f"{a.cycle_times or 'the study'}'s: {len(n1)} cases")
     print(f"1 worker: {w1:.1f} s; 2 workers: {w2:.1f} s; speed-up {w1 / w2:.2f}x; "
           f"same numbers: {n1 == n2}")
     _split(a.study, 2.0)

@@ -19,7 +19,8 @@ so "impossible" means "no overlap of the ranges found from these starts".
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import copy
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -82,7 +83,7 @@ def perturbed_starts(robot: Robot, motion: SplineMotion, count: int, seed) -> li
     joint's speed limit allows between neighbouring points, clipped to the angle limits."""
     _, _, c = motion.speed_constraint(robot.qd_max_rad_s)
     step = c.reshape(motion.n, -1).min(axis=1)  # rad between neighbouring control points
-    x0 = motion.initial_x()
+    x0 = motion.uniform_x()
     lo, hi = np.repeat(robot.q_min_rad, motion.n_free), np.repeat(robot.q_max_rad, motion.n_free)
     out = []
     for k in range(count):
@@ -92,39 +93,88 @@ def perturbed_starts(robot: Robot, motion: SplineMotion, count: int, seed) -> li
     return out
 
 
+def _grid(motion: SplineMotion, dt_s: float) -> float:
+    """The range solves' grid: GRID_FACTOR times the study's where that divides t_f."""
+    k = round(motion.t_f_s / (GRID_FACTOR * dt_s))
+    if k >= 20 and abs(k * GRID_FACTOR * dt_s - motion.t_f_s) <= 1e-9 * max(1.0, motion.t_f_s):
+        return GRID_FACTOR * dt_s
+    return dt_s
+
+
+def _check(safeguards: Safeguards, n: int) -> dict:
+    return dict(torque_margin=np.asarray(safeguards.torque_margin, float) * np.ones(n),
+                torque_rate_max_Nm_s=safeguards.torque_rate_max_Nm_s, drake=False)
+
+
+def witnessed(robot: Robot, motion: SplineMotion, safeguards: Safeguards,
+              starts: list) -> JointRanges:
+    """The ranges the given motions span (those within every limit at 1 ms)."""
+    n = motion.n
+    ranges = JointRanges(np.full(n, np.inf), np.full(n, -np.inf), [None] * n, [None] * n)
+    for x in starts:
+        v = verify(robot, motion, x, **_check(safeguards, n))
+        if v.feasible:
+            ranges.add(x, v.af)
+    return ranges
+
+
+def reach_joint(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
+                j: int, sense: float, starts: list, ranges: JointRanges, *,
+                perturbed: int = PERTURBED_STARTS, seed: int = 0, af_initial=None) -> None:
+    """Widen ``ranges`` by joint ``j``'s maximum (``sense`` +1) or minimum (-1) from ``starts``
+    plus seeded perturbations. A minimum stops once :data:`DEEP_ENOUGH` below the bound that
+    ``ranges`` already gives (so the maxima go first)."""
+    n = motion.n
+    T_n = np.asarray(T_n_h, float) * np.ones(n)
+    grid = _grid(motion, dt_s)
+    af0 = af_initial if af_initial is not None else verify(
+        robot, motion, motion.initial_x(), **_check(safeguards, n)).af
+    stop = 0.0
+    if sense < 0 and np.all(np.isfinite(ranges.hi)):
+        stop = DEEP_ENOUGH * ranges.level_bound(T_n)[0] * T_n[j]
+    own = perturbed_starts(robot, motion, perturbed, (seed, j, int(sense > 0)))
+    for x0 in list(starts) + own:
+        if sense < 0 and ranges.lo[j] < stop:
+            break  # a minimum this deep decides nothing more: skip the other starts
+        case = optimize(robot, motion, [Reach.of(j, sense, stop)], T_n, safeguards, dt_s=grid,
+                        x0=x0, verify_drake=False, af_initial=af0)
+        ranges.solves += 1
+        ranges.iterations += case.solve.iterations
+        ranges.wall_s += case.solve.wall_s
+        if case.feasible:
+            ranges.add(case.x, case.verification.af)
+
+
+def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
+    """``base`` widened by ``parts`` (each started as a copy of ``base``, or all from the same
+    witnesses if ``base`` is None); work counters add."""
+    if base is None:
+        base = replace(copy.deepcopy(parts[0]), solves=0, iterations=0, wall_s=0.0)
+    out = copy.deepcopy(base)
+    for r in parts:
+        for j in range(out.lo.size):
+            if r.hi[j] > out.hi[j]:
+                out.hi[j], out.hi_x[j] = r.hi[j], r.hi_x[j]
+            if r.lo[j] < out.lo[j]:
+                out.lo[j], out.lo_x[j] = r.lo[j], r.lo_x[j]
+        out.solves += r.solves - base.solves
+        out.iterations += r.iterations - base.iterations
+        out.wall_s += r.wall_s - base.wall_s
+    return out
+
+
 def reachable(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
               starts: list, *, perturbed: int = PERTURBED_STARTS, seed: int = 0,
               af_initial=None) -> JointRanges:
-    """Each joint's AF range from ``starts`` (motions x) plus seeded perturbations."""
-    n = motion.n
-    k = round(motion.t_f_s / (GRID_FACTOR * dt_s))
-    if k >= 20 and abs(k * GRID_FACTOR * dt_s - motion.t_f_s) <= 1e-9 * max(1.0, motion.t_f_s):
-        dt_s = GRID_FACTOR * dt_s
-    T_n = np.asarray(T_n_h, float) * np.ones(n)
-    check = dict(torque_margin=np.asarray(safeguards.torque_margin, float) * np.ones(n),
-                 torque_rate_max_Nm_s=safeguards.torque_rate_max_Nm_s, drake=False)
-    ranges = JointRanges(np.full(n, np.inf), np.full(n, -np.inf), [None] * n, [None] * n)
-    for x in starts:  # the given motions are witnesses too, if feasible
-        v = verify(robot, motion, x, **check)
-        if v.feasible:
-            ranges.add(x, v.af)
-    af0 = af_initial if af_initial is not None else verify(robot, motion, motion.initial_x(),
-                                                           **check).af
+    """Each joint's AF range from ``starts`` (motions x) plus seeded perturbations: every
+    maximum, then every minimum, in one process (a design search runs the
+    :func:`reach_joint` calls as separate tasks instead)."""
+    ranges = witnessed(robot, motion, safeguards, starts)
+    if af_initial is None:
+        af_initial = verify(robot, motion, motion.initial_x(),
+                            **_check(safeguards, motion.n)).af
     for sense in (1.0, -1.0):  # maxima first: they set the depth a minimum needs
-        for j in range(n):
-            stop = 0.0
-            if sense < 0 and np.all(np.isfinite(ranges.hi)):
-                stop = DEEP_ENOUGH * ranges.level_bound(T_n)[0] * T_n[j]
-            own = perturbed_starts(robot, motion, perturbed, (seed, j, int(sense > 0)))
-            for x0 in list(starts) + own:
-                if sense < 0 and ranges.lo[j] < stop:
-                    break  # a minimum this deep decides nothing more: skip the other starts
-                case = optimize(robot, motion, [Reach.of(j, sense, stop)], T_n, safeguards,
-                                dt_s=dt_s, x0=x0, verify_drake=False,
-                                af_initial=af0)
-                ranges.solves += 1
-                ranges.iterations += case.solve.iterations
-                ranges.wall_s += case.solve.wall_s
-                if case.feasible:
-                    ranges.add(case.x, case.verification.af)
+        for j in range(motion.n):
+            reach_joint(robot, motion, T_n_h, safeguards, dt_s, j, sense, starts, ranges,
+                        perturbed=perturbed, seed=seed, af_initial=af_initial)
     return ranges

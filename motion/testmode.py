@@ -136,6 +136,30 @@ def design_equalize(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeg
     return _with_totals(last, attempts), routes
 
 
+def _maximisers(robot, ranges: JointRanges | None, seen: list) -> list[tuple[str, np.ndarray]]:
+    """The motions that maximise each joint (each once: one can maximise several joints)."""
+    if ranges is None:
+        return []
+    keys, out = {x.tobytes() for x in seen}, []
+    for j, x in enumerate(ranges.hi_x):
+        if x is not None and x.tobytes() not in keys:
+            keys.add(x.tobytes())
+            out.append((f"max-min from the motion maximising {robot.joints[j].name}", x))
+    return out
+
+
+def _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s, starts, kw):
+    """Max-min relaxations from ``starts``; the MAXMIN_KEPT best go on to ``Shortest``.
+    Returns the (name, result) routes and the relaxations' solver results (work counters)."""
+    load = LoadModel(robot, motion, dt_s)
+    T_n = np.asarray(T_n_h, float) * np.ones(motion.n)
+    relaxed = [(name, solve(MaxMin(load, T_n, safeguards), x0, maxiter=200)) for name, x0 in starts]
+    relaxed.sort(key=lambda nr: -float(np.min(load.evaluate(nr[1].x, grad=False).af / T_n)))
+    tried = [(name, optimize(robot, motion, [Shortest], T_n_h, safeguards, x0=r.x, **kw))
+             for name, r in relaxed[:MAXMIN_KEPT]]
+    return tried, [r for _, r in relaxed]
+
+
 def design_shortest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
                     dt_s: float, equalized: CaseResult, ranges: JointRanges | None = None,
                     seed: int = 0) -> tuple[CaseResult, list[Route], str]:
@@ -147,20 +171,10 @@ def design_shortest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeg
     # (J4's; 0.294), 0.077 at 8 s (J2's; 0.125), where equalize-optimum and uniform max-min
     # reached 0.236, 0.154, 0.053. The max-min level bounds what Shortest reaches from it, so
     # only the MAXMIN_KEPT best go on to the equal-life solve.
-    starts = [("max-min from the uniform motion", motion.initial_x())]
-    if ranges is not None:
-        seen = {starts[0][1].tobytes()}
-        for j in range(motion.n):  # one motion can maximise several joints: start it once
-            x = ranges.hi_x[j]
-            if x is not None and x.tobytes() not in seen:
-                seen.add(x.tobytes())
-                starts.append((f"max-min from the motion maximising {robot.joints[j].name}", x))
-    load = LoadModel(robot, motion, dt_s)
-    T_n = np.asarray(T_n_h, float) * np.ones(motion.n)
-    relaxed = [(name, solve(MaxMin(load, T_n, safeguards), x0, maxiter=200)) for name, x0 in starts]
-    relaxed.sort(key=lambda nr: -float(np.min(load.evaluate(nr[1].x, grad=False).af / T_n)))
-    for name, r in relaxed[:MAXMIN_KEPT]:
-        tried.append((name, optimize(robot, motion, [Shortest], T_n_h, safeguards, x0=r.x, **kw)))
+    starts = [("max-min from the uniform motion", motion.initial_x())] + _maximisers(
+        robot, ranges, [motion.initial_x()])
+    more, relaxed = _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s, starts, kw)
+    tried += more
     if not any(_found(c) for _, c in tried):
         tried += list(_spread_routes(robot, motion, T_n_h, safeguards, dt_s, Shortest, seed, kw))
     routes = [Route.of(name, c) for name, c in tried]
@@ -173,21 +187,32 @@ def design_shortest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeg
         name, best = min(tried, key=lambda nc: nc[1].t_accel_cv)
         why = f"no route reached equal life; shown: the route from {name}, the closest (CV)"
     other = [c for n, c in tried if c is not best]
-    relaxed_work = [replace(best, solve=r) for _, r in relaxed]  # their solver work counts too
+    relaxed_work = [replace(best, solve=r) for r in relaxed]  # their solver work counts too
     return replace(_with_totals(best, [c for _, c in tried] + relaxed_work),
                    alternatives=[float(np.mean(c.verification.af)) for c in other]), routes, why
 
 
+def seeded(robot: Robot, motion: SplineMotion, start: int) -> SplineMotion:
+    """The motion of start ``start``: 0 is ``motion`` (routes from the uniform motion); k >= 1
+    starts every route from a seeded perturbation of it instead (:func:`perturbed_starts`)."""
+    if start == 0:
+        return motion
+    x = perturbed_starts(robot, motion, 1, (101, int(start)))[0]
+    return SplineMotion(motion.q0, motion.qf, motion.t_f_s, motion.m, motion.k, x_start=x)
+
+
 def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safeguards,
-           dt_s: float, *, ranges: bool = False, seed: int = 0) -> Design:
-    """Test modes of one cycle time for the requested objectives (shortest needs equalize),
-    and each joint's reachable AF range when ``shortest`` is asked for or ``ranges`` is set."""
+           dt_s: float, *, ranges: bool | None = None, seed: int = 0) -> Design:
+    """Test modes of one cycle time for the requested objectives (shortest needs equalize).
+    Each joint's reachable AF range is computed when ``ranges`` is True, or when it is None and
+    ``shortest`` is asked for; False skips it (a design search adds them later, where they
+    matter: :func:`add_ranges`)."""
     check = dict(torque_margin=safeguards.torque_margin,
                  torque_rate_max_Nm_s=safeguards.torque_rate_max_Nm_s, drake=False)
     af_initial = verify(robot, motion, motion.initial_x(), **check).af  # once per cycle time
     eq, eq_routes = design_equalize(robot, motion, T_n_h, safeguards, dt_s, af_initial, seed)
     out = Design({})
-    if ranges or "shortest" in objectives:
+    if ranges or (ranges is None and "shortest" in objectives):
         starts = [motion.initial_x()] + ([eq.x] if eq.feasible else [])
         out.ranges = reachable(robot, motion, T_n_h, safeguards, dt_s, starts, seed=seed,
                                af_initial=af_initial)
@@ -228,15 +253,50 @@ def improve_from(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguar
     changed = False
     for name, x0 in starts:
         c = optimize(robot, motion, [Shortest], T_n_h, safeguards, x0=x0, **kw)
-        d.routes["shortest"].append(Route.of(name, c))
-        if d.ranges is not None and c.feasible:
-            d.ranges.add(c.x, c.verification.af)
-        best = d.cases["shortest"]
-        if _found(c) and (not _found(best) or _level(c) > _level(best) * (1 + 1e-6)):
-            d.cases["shortest"] = drake_checked(robot, motion, _with_totals(c, [best, c]))
-            d.chosen["shortest"] = (f"kept the route from {name}: the largest common level of "
-                                    "every route that reached equal life")
-            changed = True
-        else:
-            d.cases["shortest"] = _with_totals(best, [best, c])  # the work counts either way
+        changed |= _keep_if_better(robot, motion, d, name, c)
     return changed
+
+
+def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
+    """The motions the ranges of a design start from: the start motion and its test modes."""
+    return [motion.initial_x()] + [c.x for c in d.cases.values() if c.feasible]
+
+
+def add_ranges(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
+               d: Design, seed: int = 0, ranges: JointRanges | None = None) -> bool:
+    """The joints' reachable ranges of a design found without them (the design search's best
+    cycle times; ``ranges`` if they were computed elsewhere, e.g. one task per joint), and
+    ``shortest`` tried again by max-min from the motions that maximise each joint (the routes
+    that won at 2 s on the paper robot). Returns whether ``shortest`` changed."""
+    modes = range_starts(motion, d)[1:]
+    d.ranges = ranges if ranges is not None else reachable(
+        robot, motion, T_n_h, safeguards, dt_s, range_starts(motion, d), seed=seed)
+    for c in d.cases.values():
+        if c.feasible:
+            d.ranges.add(c.x, c.verification.af)
+    if "shortest" not in d.cases:
+        return False
+    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=d.cases["shortest"].af_initial)
+    tried, relaxed = _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s,
+                                    _maximisers(robot, d.ranges, modes), kw)
+    changed = False
+    for name, c in tried:
+        changed |= _keep_if_better(robot, motion, d, name, c)
+    best = d.cases["shortest"]
+    d.cases["shortest"] = _with_totals(best, [best] + [replace(best, solve=r) for r in relaxed])
+    return changed
+
+
+def _keep_if_better(robot, motion, d: Design, name: str, c: CaseResult) -> bool:
+    """Record route ``c`` of ``shortest``; keep it if it is found with a higher common level."""
+    d.routes["shortest"].append(Route.of(name, c))
+    if d.ranges is not None and c.feasible:
+        d.ranges.add(c.x, c.verification.af)
+    best = d.cases["shortest"]
+    if _found(c) and (not _found(best) or _level(c) > _level(best) * (1 + 1e-6)):
+        d.cases["shortest"] = drake_checked(robot, motion, _with_totals(c, [best, c]))
+        d.chosen["shortest"] = (f"kept the route from {name}: the largest common level of "
+                                "every route that reached equal life")
+        return True
+    d.cases["shortest"] = _with_totals(best, [best, c])  # the work counts either way
+    return False

@@ -29,7 +29,8 @@ class Samples:
 class SplineMotion:
     """The test-motion parametrization for one cycle time ``t_f_s``."""
 
-    def __init__(self, q_start_rad, q_end_rad, t_f_s: float, n_ctrl: int = 10, degree: int = 3):
+    def __init__(self, q_start_rad, q_end_rad, t_f_s: float, n_ctrl: int = 10, degree: int = 3,
+                 x_start=None):
         if n_ctrl < degree + 2:
             raise ValueError(f"motion.control_points: need at least {degree + 2}, got {n_ctrl}")
         self.q0 = np.asarray(q_start_rad, dtype=float)
@@ -39,6 +40,9 @@ class SplineMotion:
         self.k = int(degree)
         self.n = self.q0.size
         self.n_free = self.m - 4
+        # the motion every route starts from: the paper's uniform one unless given (a seeded
+        # start of the design search, motion.testmode.seeded)
+        self.x_start = None if x_start is None else np.asarray(x_start, float).copy()
 
     @cached_property
     def knots(self) -> np.ndarray:
@@ -55,6 +59,11 @@ class SplineMotion:
         return P
 
     def initial_x(self) -> np.ndarray:
+        """The start motion: ``x_start`` if given, else the paper's "uniform" start
+        (:meth:`uniform_x`)."""
+        return self.uniform_x() if self.x_start is None else self.x_start.copy()
+
+    def uniform_x(self) -> np.ndarray:
         """The paper's "uniform" start: p_1..p_{m-2} equally spaced from q0 to qf (NOTES.md §2)."""
         s = (np.arange(1, self.m - 1) - 1) / (self.m - 3)
         P = self.q0[:, None] + (self.qf - self.q0)[:, None] * s[None, :]

@@ -118,6 +118,8 @@ def test_every_key_of_the_docs_is_written(both):
     if not doc["inputs"]["workcell"]["checked"]:  # planar2 has no collision geometry
         documented -= {"box_m", "ignored", "pair", "pairs", "pairs_checked", "payload_shape"}
         assert doc["inputs"]["workcell"]["why"]
+    if doc["inputs"]["motion"]["cycle_time_search"] is None:  # a list of cycle times
+        documented -= {"min_s", "max_s", "resolution_s", "coarse_points", "method"}
     missing = documented - _all_keys(doc)
     assert not missing, f"documented but not written: {sorted(missing)}"
 

@@ -274,7 +274,9 @@ def test_cli_json_good_path():
     assert len(result["cases"]) == 9
     assert [c["t_f_s"] for c in result["cases"]] == [float(t) for t in range(2, 11)]
     for c in result["cases"]:
-        assert set(c) == {"t_f_s", "af_initial", "peak_torque_ratio", "peak_speed_ratio"}
+        assert set(c) == {"t_f_s", "control_points", "af_initial", "peak_torque_ratio",
+                          "peak_speed_ratio"}
+        assert c["control_points"] == 10
         for key in ("af_initial", "peak_torque_ratio", "peak_speed_ratio"):
             assert len(c[key]) == 6 and all(isinstance(v, float) and v > 0 for v in c[key])
     assert result["cases"][0]["af_initial"][0] == pytest.approx(1.2165e-2, rel=5e-3)

@@ -90,10 +90,10 @@ def fig_tradeoff(cases: list[dict], rec_index: int | None) -> str:
         scale, unit = (1e6, "10$^6$ h") if hmax >= 1e6 else (1e3, "10$^3$ h") if hmax >= 1e4 \
             else (1.0, "h")
         handles = []
-        for k, obj in enumerate(objectives):
-            color, marker = OBJ_STYLE[k % len(OBJ_STYLE)]
-            label = _safe_label(obj, f"objective {k + 1}")
-            cs = sorted((c for c in cases if c["objective"] == obj), key=lambda c: c["t_f_s"])
+        for (obj, m, start), color, marker, label in _series(cases, objectives):
+            cs = sorted((c for c in cases if (c["objective"], c.get("control_points"),
+                                              c.get("start", 0)) == (obj, m, start)),
+                        key=lambda c: c["t_f_s"])
             tf = np.array([float(c["t_f_s"]) for c in cs])
             af = np.array([float(c["af_mean"]) for c in cs])
             hrs = np.array([float(c["test_hours"]) for c in cs]) / scale
@@ -122,17 +122,44 @@ def fig_tradeoff(cases: list[dict], rec_index: int | None) -> str:
             Line2D([], [], color="black", marker="*", mfc="none", ls="none", ms=11,
                    label="recommended")]
         ax_af.set_yscale("log")
+        good = [float(c["test_hours"]) for c in cases if not _bad(c["test_hours"])
+                and float(c["test_hours"]) > 0]
+        if good and max(good) > 20 * min(good):  # equalize's long tests hide shortest's
+            ax_h.set_yscale("log")
         ax_af.set_xlabel("Cycle time $t_f$ [s]")
         ax_af.set_ylabel("Common acceleration factor $\\mu$ [–]")
         ax_af.set_title("(a) Mean AF of the optimal motion")
         ax_h.set_xlabel("Cycle time $t_f$ [s]")
         ax_h.set_ylabel(f"Total test time [{unit}]")
         ax_h.set_title("(b) Accelerated test time")
+        ticks = sorted({float(c["t_f_s"]) for c in cases})
         for ax in (ax_af, ax_h):
-            ax.set_xticks(sorted({float(c["t_f_s"]) for c in cases}))
+            if len(ticks) <= 12:  # a search's many cycle times: the default ticks
+                ax.set_xticks(ticks)
         fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.0),
-                   ncols=len(handles), frameon=False)
+                   ncols=min(len(handles), 5), frameon=False)
         return _svg(fig, "fig-tradeoff")
+
+
+def _series(cases: list[dict], objectives: list[str]):
+    """One line per objective, control-point count m and start: colour by m when several,
+    marker by objective; labels name only what varies."""
+    keys = sorted({(c["objective"], c.get("control_points"), c.get("start", 0)) for c in cases},
+                  key=lambda k: (objectives.index(k[0]), k[1] or 0, k[2]))
+    ms = sorted({k[1] or 0 for k in keys})
+    starts = sorted({k[2] for k in keys})
+    several = len(ms) > 1 or len(starts) > 1
+    for k, (obj, m, start) in enumerate(keys):
+        oi = objectives.index(obj)
+        if several:
+            variant = (ms.index(m or 0) * len(starts) + starts.index(start))
+            color = OBJ_STYLE[variant % len(OBJ_STYLE)][0]
+            marker = OBJ_STYLE[oi % len(OBJ_STYLE)][1]
+        else:
+            color, marker = OBJ_STYLE[oi % len(OBJ_STYLE)]
+        label = _safe_label(obj, f"objective {oi + 1}") + (
+            f", m = {m}" if len(ms) > 1 else "") + (f", start {start}" if len(starts) > 1 else "")
+        yield (obj, m, start), color, marker, label
 
 
 def fig_convergence(case: dict) -> str | None:

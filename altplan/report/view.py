@@ -61,12 +61,22 @@ def recommendable(cases: list[dict], max_calendar_days: float = math.inf) -> set
             and float(cases[i]["calendar_days"]) <= max_calendar_days}
 
 
-def _case_view(i: int, c: dict, rec: int | None, joints: list[dict]) -> dict:
+def _variant(c: dict, cases: list[dict]) -> str:
+    """" (m = 15, start 1)": what tells the case apart when a study varies m or starts."""
+    words = []
+    if len({x.get("control_points") for x in cases}) > 1:
+        words.append(f"m = {c.get('control_points')}")
+    if len({x.get("start", 0) for x in cases}) > 1:
+        words.append(f"start {c.get('start', 0)}")
+    return f" ({', '.join(words)})" if words else ""
+
+
+def _case_view(i: int, c: dict, rec: int | None, joints: list[dict], variant: str = "") -> dict:
     f = case_flags(c)
     t_acc = c.get("T_accel_h") or []
     gov = int(np.argmax(t_acc)) if len(t_acc) == len(joints) else None
     return {
-        "index": i, "label": f"Case {i + 1}", "objective": c["objective"],
+        "index": i, "label": f"Case {i + 1}{variant}", "objective": c["objective"],
         "t_f": fmt_tf(c["t_f_s"]), "recommended": i == rec, **f,
         "message": c.get("message") or "", "violations": list(c["violations"] or []),
         "active_limits": list(c["active_limits"] or []),
@@ -236,13 +246,13 @@ def _inputs_view(res: dict) -> dict:
             ("Test duty", fmt_g(rel["duty_h_per_day"]) + NBSP + "h/day"),
         ],
         "motion": [
-            ("B-spline control points per joint m", fmt_g(mot.get("control_points"))),
+            ("B-spline control points per joint m", _list_g(mot.get("control_points"))),
             ("B-spline order k", fmt_g(mot.get("spline_order"))),
             ("Optimizer sampling step Δt", DASH if mot.get("dt_s") is None
              else fmt_g(1000 * float(mot["dt_s"])) + NBSP + "ms"),
             ("Verification sampling step", "1" + NBSP + "ms"),
-            (Markup("Cycle times t<sub>f</sub>"), ", ".join(fmt_tf(x) for x in mot.get("cycle_times_s") or [])
-             + NBSP + "s"),
+            (Markup("Cycle times t<sub>f</sub>"), _cycle_times_text(mot)),
+            ("Starts per case", fmt_g(mot.get("starts", 1))),
             ("Objectives", ", ".join(str(o) for o in mot.get("objectives") or [])),
         ],
         "workcell": workcell_rows(inp),
@@ -253,6 +263,19 @@ def _inputs_view(res: dict) -> dict:
             "source": "the URDF as parsed by Drake; what the model leaves out"}
            for note in robot.get("model_notes") or []],
     }
+
+
+def _list_g(v) -> str:
+    return ", ".join(fmt_g(x) for x in v) if isinstance(v, list) else fmt_g(v)
+
+
+def _cycle_times_text(mot: dict) -> str:
+    listed = ", ".join(fmt_tf(x) for x in mot.get("cycle_times_s") or []) + NBSP + "s"
+    srch = mot.get("cycle_time_search")
+    if not srch:
+        return listed
+    return (f"searched in {fmt_tf(srch['min_s'])}–{fmt_tf(srch['max_s'])}{NBSP}s to "
+            f"{fmt_g(srch['resolution_s'])}{NBSP}s ({srch['method']}); evaluated: {listed}")
 
 
 def focus_index(res: dict) -> int | None:
@@ -382,7 +405,7 @@ def build_view(res: dict, outdir: Path) -> dict:
     dof = len(joints)
     cases = res["cases"]
     rec = res["recommended"]["index"] if res["recommended"] is not None else None
-    views = [_case_view(i, c, rec, joints) for i, c in enumerate(cases)]
+    views = [_case_view(i, c, rec, joints, _variant(c, cases)) for i, c in enumerate(cases)]
     objectives = list(dict.fromkeys(c["objective"] for c in cases))
     blocks = [{"objective": o, "objective_text": OBJECTIVE_TEXT.get(o, o),
                "cases": sorted((v for v in views if v["objective"] == o),
@@ -403,12 +426,15 @@ def build_view(res: dict, outdir: Path) -> dict:
     figures = {"tradeoff": fig_tradeoff(cases, rec), "convergence": None, "motion": [],
                "ranges": []}
     names = [str(j["name"]) for j in joints]
-    for t in sorted({float(c["t_f_s"]) for c in cases}):
-        svg_r = fig_ranges([c for c in cases if float(c["t_f_s"]) == t], names,
-                           new_fig=_new_fig, svg=_svg, rc=lambda: matplotlib.rc_context(_RC),
-                           fmt_g=fmt_g)
+    for key in sorted({(float(c["t_f_s"]), c.get("control_points") or 0, c.get("start", 0))
+                       for c in cases}):
+        group = [c for c in cases if (float(c["t_f_s"]), c.get("control_points") or 0,
+                                      c.get("start", 0)) == key]
+        svg_r = fig_ranges(group, names, new_fig=_new_fig, svg=_svg,
+                           rc=lambda: matplotlib.rc_context(_RC), fmt_g=fmt_g)
         if svg_r is not None:
-            figures["ranges"].append({"t_f": fmt_tf(t), "svg": svg_r})
+            figures["ranges"].append({"t_f": fmt_tf(key[0]) + NBSP + "s" + _variant(group[0], cases),
+                                      "svg": svg_r})
     recheck = None
     if focus is not None:  # the recommended case, else the shortest found (not recommended)
         c = cases[focus]
