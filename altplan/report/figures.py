@@ -133,8 +133,10 @@ def fig_tradeoff(cases: list[dict], rec_index: int | None) -> str:
         ax_h.set_ylabel(f"Total test time [{unit}]")
         ax_h.set_title("(b) Accelerated test time")
         ticks = sorted({float(c["t_f_s"]) for c in cases})
+        # a search's unevenly spaced cycle times (2, 2.5, 3, 3.5, 4, 6 s): the default ticks
+        even = len(ticks) < 2 or min(np.diff(ticks)) >= (ticks[-1] - ticks[0]) / 12
         for ax in (ax_af, ax_h):
-            if len(ticks) <= 12:  # a search's many cycle times: the default ticks
+            if len(ticks) <= 12 and even:
                 ax.set_xticks(ticks)
         fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.0),
                    ncols=min(len(handles), 5), frameon=False)

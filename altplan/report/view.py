@@ -325,7 +325,8 @@ def _summary_view(res: dict, views: list[dict], rec: int | None) -> dict:
     sentence = Markup(
         verb + " ({} cycles, {} days at {} h/day{}) "
         "on {} to demonstrate {} at {} confidence for all {} gearboxes.").format(
-        v["t_f"], c["objective"], v["hours"], v["cycles"], v["days"],
+        v["t_f"], c["objective"] + _variant(c, cases).replace(" (", ", ").rstrip(")"),
+        v["hours"], v["cycles"], v["days"],
         fmt_g(rel["duty_h_per_day"]), years, robots, target, conf, _count_word(len(joints)))
     tn = c.get("T_n_h") or []
     tn_txt = (DASH if not tn else fmt_hours(tn[0]) + NBSP + "h per gearbox"
