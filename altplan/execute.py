@@ -1,6 +1,6 @@
 """Worker processes of a run, and stopping them all when the run is stopped.
 
-Two engines with one interface (``submit``, ``as_completed``, ``stop``): :class:`Workers`, a
+Two engines with one interface (``submit``, ``wait_any``, ``stop``, ``slots``): :class:`Workers`, a
 local process pool (the default), and :class:`DaskWorkers`, Dask's distributed scheduler -- an
 existing cluster given by ``--scheduler tcp://HOST:PORT``, or ``--scheduler local`` for an
 embedded ``LocalCluster`` of ``--jobs`` processes. Each task carries everything it needs
@@ -21,7 +21,7 @@ process group, and the driver, not each worker, decides what happens.
 from __future__ import annotations
 
 import signal
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 
 
@@ -63,10 +63,6 @@ class Workers:
 
     def submit(self, fn, *args):
         return self.pool.submit(fn, *args)
-
-    @staticmethod
-    def as_completed(futures):
-        return as_completed(futures)
 
     @staticmethod
     def wait_any(futures) -> set:
@@ -124,11 +120,6 @@ class DaskWorkers:
         f = self.client.submit(fn, *args, pure=False)
         self.futures.append(f)
         return f
-
-    @staticmethod
-    def as_completed(futures):
-        from distributed import as_completed as dask_as_completed
-        return dask_as_completed(list(futures))
 
     @staticmethod
     def wait_any(futures) -> set:
