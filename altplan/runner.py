@@ -588,7 +588,8 @@ class _Driver:
             self.rounds[series] = self.rounds.get(series, 0) + 1
             if new and self.rounds[series] <= MAX_REFINE_ROUNDS:
                 return self._designs(series, new, "refine")
-            best = self._best(series)
+            t_best = search.best(levels)
+            best = None if t_best is None else Point(*series, t_best)
             if best is not None and self.designs[best].ranges is None:
                 return self._reach(series, None, 1.0, best)
         self.phase[series] = {"name": "done", "pending": set()}
@@ -639,16 +640,6 @@ class _Driver:
         found = [r for r in (self._record(p, n) for n in self.objectives)
                  if r["equal_life"] == res.FOUND]
         return max((1.0 / max(r["T_accel_h"]) for r in found), default=None)
-
-    def _best(self, series) -> Point | None:
-        """The series' best case; near-ties (0.5 %) to the longer t_f, as the recommendation."""
-        levels = {p: self.level(p) for p in self._points(series)}
-        found = {p: v for p, v in levels.items() if v is not None}
-        if not found:
-            return None
-        top = max(found.values())
-        return max((p for p, v in found.items() if v >= top * (1 - 0.005)),
-                   key=lambda p: p.t_f_s)
 
     def _keep(self, p: Point, d: Design, key: str, note: str = "") -> None:
         self.designs[p] = d

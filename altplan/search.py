@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .results import TIE_TOLERANCE
 from .schema import MotionSpec
 
 COARSE_POINTS = 5  # [2, 10] s -> 2, 4, 6, 8, 10 s
@@ -73,23 +74,32 @@ def first_points(spec: MotionSpec, override: list[float] | None = None) -> list[
             for t in first_times(spec, override)]
 
 
-def refine(levels: dict[float, float | None], resolution: float, dt_s: float) -> list[float]:
-    """New cycle times of one series: the midpoints of the gaps on either side of its best
-    cycle time, while wider than ``resolution``. ``levels`` maps every evaluated t_f to its
-    common level (None: no equal-life mode). Near-ties (0.5 %) go to the longer t_f, as in the
-    recommendation. Nothing is refined around a series with no equal-life mode at all."""
+def best(levels: dict[float, float | None]) -> float | None:
+    """The best cycle time of a series: the largest common level of equal life, near-ties
+    (results.TIE_TOLERANCE, 0.5 %) to the longer t_f as in the recommendation; None if no
+    cycle time has an equal-life mode."""
     found = {t: v for t, v in levels.items() if v is not None}
     if not found:
-        return []
+        return None
     top = max(found.values())
-    best = max(t for t, v in found.items() if v >= top * (1 - 0.005))
+    return max(t for t, v in found.items() if v >= top * (1 - TIE_TOLERANCE))
+
+
+def refine(levels: dict[float, float | None], resolution: float, dt_s: float) -> list[float]:
+    """New cycle times of one series: the midpoints of the gaps on either side of its
+    :func:`best` cycle time, while wider than ``resolution``. ``levels`` maps every evaluated
+    t_f to its common level (None: no equal-life mode). Nothing is refined around a series with
+    no equal-life mode at all."""
+    top = best(levels)
+    if top is None:
+        return []
     ts = sorted(levels)
-    i = ts.index(best)
+    i = ts.index(top)
     new = []
     for k in (i - 1, i + 1):
         if not 0 <= k < len(ts):
             continue
-        a, b = sorted((ts[k], best))
+        a, b = sorted((ts[k], top))
         if b - a <= resolution * (1 + 1e-9):
             continue
         mid = _snap((a + b) / 2, dt_s)

@@ -61,13 +61,19 @@ def recommendable(cases: list[dict], max_calendar_days: float = math.inf) -> set
             and float(cases[i]["calendar_days"]) <= max_calendar_days}
 
 
-def _variant(c: dict, cases: list[dict]) -> str:
-    """" (m = 15, start 1)": what tells the case apart when a study varies m or starts."""
+def _variant_words(c: dict, cases: list[dict]) -> list[str]:
+    """["m = 15", "start 1"]: what tells the case apart when a study varies m or starts."""
     words = []
     if len({x.get("control_points") for x in cases}) > 1:
         words.append(f"m = {c.get('control_points')}")
     if len({x.get("start", 0) for x in cases}) > 1:
         words.append(f"start {c.get('start', 0)}")
+    return words
+
+
+def _variant(c: dict, cases: list[dict]) -> str:
+    """" (m = 15, start 1)", or nothing when the study varies neither."""
+    words = _variant_words(c, cases)
     return f" ({', '.join(words)})" if words else ""
 
 
@@ -325,7 +331,7 @@ def _summary_view(res: dict, views: list[dict], rec: int | None) -> dict:
     sentence = Markup(
         verb + " ({} cycles, {} days at {} h/day{}) "
         "on {} to demonstrate {} at {} confidence for all {} gearboxes.").format(
-        v["t_f"], c["objective"] + _variant(c, cases).replace(" (", ", ").rstrip(")"),
+        v["t_f"], ", ".join([c["objective"], *_variant_words(c, cases)]),
         v["hours"], v["cycles"], v["days"],
         fmt_g(rel["duty_h_per_day"]), years, robots, target, conf, _count_word(len(joints)))
     tn = c.get("T_n_h") or []
