@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from motion.control_points import AUTO_CONTROL_POINTS
 from motion.load import LoadModel
 from motion.solver import sample_motion
 from motion.trajectory import SplineMotion
 
+from .schema import AUTO
 from .search import first_times
 from .study import build_robot, load_study, poses_rad
 
@@ -34,7 +36,8 @@ def evaluate_study(path) -> dict:
     q0, qf = poses_rad(study)
     m = study.motion
     return {"study": study.name, "joints": [j.name for j in robot.joints],
-            "cases": [initial_case(robot, q0, qf, t, n, m.dt_s) for n in m.control_points_list()
+            "cases": [initial_case(robot, q0, qf, t, AUTO_CONTROL_POINTS[0] if n == AUTO else n,
+                                   m.dt_s) for n in m.control_points_list()
                       for t in first_times(m)]}
 
 

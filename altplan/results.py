@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 import reliability.testplan as tp
+from motion.control_points import AUTO_CONTROL_POINTS
 from motion.ranges import JointRanges
 from motion.robot import RPM_TO_RAD_S
 from motion.solver import CV_TARGET, CaseResult
@@ -31,7 +32,8 @@ DRAKE_AGREEMENT = 1e-9
 FOUND, IMPOSSIBLE, NOT_FOUND = "found", "impossible", "not found"
 
 
-def _status(c: CaseResult, ranges: JointRanges | None, names: list[str]) -> tuple[str, str, list]:
+def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
+            boxes: bool = False) -> tuple[str, str, list]:
     """(status, reason, advice) of one test mode."""
     T_n = np.asarray(c.T_n_h, float)
     if c.converged_equal and c.feasible and c.verification.drake_max_rel_diff <= DRAKE_AGREEMENT:
@@ -71,18 +73,35 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str]) -> tupl
         why.append(f"{c.solve.message}, T_accel CV {100 * c.t_accel_cv:.3g} % at 1 ms")
     if not c.feasible:
         why.append("limits violated: " + "; ".join(c.verification.violations))
-    advice = ["more control points (motion.control_points)", "another cycle time",
+    advice = ["more control points (motion.control_points: auto tries "
+              f"{', '.join(map(str, AUTO_CONTROL_POINTS))})", "another cycle time",
               "other start and end poses"]
     if any(x.startswith("clearance ") for x in c.verification.violations):
-        advice.insert(0, "more room: move the keep-out boxes (workcell.boxes) or the poses "
-                         "away from the pair named; a smaller workcell.clearance_m only if the "
-                         "cell allows it")
+        room = "the keep-out boxes (workcell.boxes) or the poses" if boxes else "the poses"
+        advice.insert(0, f"more room: move {room} away from the pair named; a smaller "
+                         "workcell.clearance_m only if the cell allows it")
     if ranges is not None:
         others = float(np.median(ranges.hi / T_n))
         advice.insert(0, f"a payload that loads {names[j_hi]} (inertia about its axis, or a CoM "
                          f"off it): it reaches at most AF {ranges.hi[j_hi]:.3g}, the joints' "
                          f"median maximum is AF {others * T_n[j_hi]:.3g}")
     return NOT_FOUND, reason + "; ".join(why), advice
+
+
+def _with_m(name: str, status: str, reason: str, advice: list, d: Design):
+    """The reason and advice of a case whose m the tool chose: which m it was found at and
+    what the others gave; a case not found was tried at every m, so more are not advised."""
+    if not d.m_tried:
+        return reason, advice
+    others = [t for t in d.m_tried if t.m != d.m or name not in t.outcome]
+    words = "; ".join(f"m = {t.m}: " + ("found" if t.outcome.get(name) == "found" else
+                                       f"{t.outcome.get(name, 'not tried')}") for t in others)
+    if status == FOUND:
+        return f"{reason}; found at m = {d.m}" + (f" ({words})" if words else ""), advice
+    tried = ", ".join(str(t.m) for t in d.m_tried)
+    advice = [a.replace(", more control points", "") for a in advice
+              if not a.startswith("more control points")]
+    return f"{reason} (tried m = {tried}; shown: m = {d.m})", advice
 
 
 def _bound(ranges: JointRanges | None, T_n_h, names) -> dict | None:
@@ -116,12 +135,16 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
     af = np.asarray(v.af)
     af0 = np.asarray(c.af_initial)
     plan = tp.test_plan(c.T_n_h, af, c.t_f_s, study.reliability.duty_h_per_day)
-    status, reason, advice = _status(c, design.ranges, names)
+    status, reason, advice = _status(c, design.ranges, names, bool(study.workcell.boxes))
+    reason, advice = _with_m(name, status, reason, advice, design)
     bound = _bound(design.ranges, c.T_n_h, names)
     level = float(np.min(af / c.T_n_h))
     return {
         "t_f_s": c.t_f_s, "objective": c.objective,
-        "control_points": None if point is None else point.m,
+        "control_points": design.m or (None if point is None else point.m),
+        "control_points_chosen": bool(design.m),
+        "control_points_tried": [{"m": t.m, "outcome": t.outcome, "level_per_h": t.level,
+                                  "wall_s": round(t.wall_s, 3)} for t in design.m_tried],
         "start": 0 if point is None else point.start,
         "equal_life": status, "status_reason": reason, "advice": advice,
         "converged": bool(c.converged_equal), "feasible": bool(c.feasible),

@@ -25,6 +25,7 @@ import numpy as np
 
 import reliability.testplan as tp
 from motion.collision import robot_scene
+from motion.control_points import AUTO_CONTROL_POINTS, design_auto
 from motion.objective import Safeguards
 from motion.solver import sample_motion
 from motion.ranges import merged, reach_joint, witnessed
@@ -38,6 +39,7 @@ from .errors import RunError
 from .bundle import Bundle, bundle_of, materialise
 from .execute import Stopped, stop_signals, workers
 from .resume import Partial
+from .schema import AUTO
 from .search import Point
 from .study import (MIN_SAMPLES, Study, StudyError, build_robot, load_study, on_grid,
                     poses_rad, robot_file, sha256)
@@ -73,21 +75,33 @@ def _case(study_path: str, t_f_s: float, control_points: int | None = None, star
     study = load_study(study_path)
     q0, qf = poses_rad(study)
     robot = build_robot(study)
-    motion = SplineMotion(q0, qf, t_f_s, control_points or study.motion.control_points_list()[0],
+    m = control_points if control_points is not None else study.motion.control_points_list()[0]
+    motion = SplineMotion(q0, qf, t_f_s, AUTO_CONTROL_POINTS[0] if m == AUTO else m,
                           study.motion.spline_order)
     return study, robot, seeded(robot, motion, start)
 
 
-def _design(study, robot, motion, objectives: list[str], ranges: bool | None = None) -> Design:
+def _design(study, robot, motion, objectives: list[str], ranges: bool | None = None,
+            auto: bool = False) -> Design:
+    """One case's design; ``auto``: the tool chooses m (:func:`design_auto`)."""
+    if auto:
+        return design_auto(robot, motion, objectives, zero_failure_hours(study),
+                           _safeguards(study), study.motion.dt_s, ranges=ranges)[0]
     return design(robot, motion, objectives, zero_failure_hours(study), _safeguards(study),
                   study.motion.dt_s, ranges=ranges)
+
+
+def _kept(motion: SplineMotion, d: Design) -> SplineMotion:
+    """The motion of design ``d``: the case's, or the m the tool chose for it."""
+    return motion.with_control_points(d.m) if d.m else motion
 
 
 def _worker(study_path: str, t_f_s: float, objectives: list[str],
             control_points: int | None = None, ranges: bool = False) -> Design:
     """One cycle time's design from a study file (the benchmarks' entry point)."""
     study, robot, motion = _case(study_path, t_f_s, control_points)
-    return _design(study, robot, motion, objectives, True if ranges else None)
+    auto = (control_points or study.motion.control_points_list()[0]) == AUTO
+    return _design(study, robot, motion, objectives, True if ranges else None, auto)
 
 
 def _task(bundle: Bundle, p: Point, objectives: list[str], ranges: bool | None, starts=()):
@@ -96,16 +110,21 @@ def _task(bundle: Bundle, p: Point, objectives: list[str], ranges: bool | None, 
     Returns the design and its 1 ms CSVs as bytes (formatted here, in parallel, so that the
     driver takes no CPU from the workers, which may also be remote)."""
     study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
-    d = _design(study, robot, motion, objectives, ranges)
+    d = _design(study, robot, motion, objectives, ranges, p.m == AUTO)
+    kept = _kept(motion, d)
     if starts:
-        improve_from(robot, motion, zero_failure_hours(study), _safeguards(study),
-                     study.motion.dt_s, d, list(starts))
-    return d, _csv_files(robot, motion, d, ("initial", *objectives))
+        improve_from(robot, kept, zero_failure_hours(study), _safeguards(study),
+                     study.motion.dt_s, d, [(name, _as(kept, x)) for name, x in starts])
+    files = _csv_files(robot, kept, d, objectives)
+    files["initial"] = _csv_bytes(robot, motion, motion.initial_x())  # the case's first m
+    return d, files
 
 
 def _neighbour_task(bundle: Bundle, p: Point, d: Design, starts: list):
     """A later pass of one case: ``shortest`` from the neighbouring cycle times' optima."""
     study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    motion = _kept(motion, d)
+    starts = [(name, _as(motion, x)) for name, x in starts]
     changed = improve_from(robot, motion, zero_failure_hours(study), _safeguards(study),
                            study.motion.dt_s, d, starts)
     return d, changed, (_csv_files(robot, motion, d, ("shortest",)) if changed else {})
@@ -115,6 +134,7 @@ def _reach_task(bundle: Bundle, p: Point, d: Design, j: int, sense: float, base)
     """One joint's maximum or minimum for the bound of a searched series' best case, from the
     design's modes; ``base``: the ranges so far (None: the maxima, which go first)."""
     study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    motion = _kept(motion, d)
     starts = range_starts(motion, d)
     ranges = copy.deepcopy(base) if base is not None else witnessed(
         robot, motion, _safeguards(study), starts)
@@ -127,9 +147,20 @@ def _bound_task(bundle: Bundle, p: Point, d: Design, ranges):
     """The joints' ranges (the bound) of a searched series' best case, and max-min routes
     from the motions that maximise each joint (:func:`motion.testmode.add_ranges`)."""
     study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    motion = _kept(motion, d)
     changed = add_ranges(robot, motion, zero_failure_hours(study), _safeguards(study),
                          study.motion.dt_s, d, ranges=ranges)
     return d, changed, (_csv_files(robot, motion, d, ("shortest",)) if changed else {})
+
+
+def _as(motion: SplineMotion, x):
+    """Free control points ``x`` of another case (e.g. a neighbouring cycle time) as a start
+    of ``motion``: as they are when the m is the same, else carried over (an auto-m series'
+    cases may have chosen different m)."""
+    x = np.asarray(x, float)
+    if x.size == motion.n * motion.n_free:
+        return x
+    return motion.carry(motion.with_control_points(x.size // motion.n + 4), x)
 
 
 def _csv_files(robot, motion: SplineMotion, d: Design, names) -> dict[str, bytes]:

@@ -286,7 +286,9 @@ def _either(one, many, is_many):
 
 
 CycleTimes = _either(list[Pos], CycleTimeRange, lambda v: isinstance(v, (dict, CycleTimeRange)))
-ControlPointsSpec = _either(ControlPoints, list[ControlPoints], lambda v: isinstance(v, list))
+ControlPointsSpec = _either(_either(ControlPoints, Literal["auto"], lambda v: isinstance(v, str)),
+                            list[ControlPoints], lambda v: isinstance(v, list))
+AUTO = 0  # the m of a case whose control points the tool chooses (motion.control_points)
 
 
 class MotionSpec(_Model):
@@ -294,8 +296,10 @@ class MotionSpec(_Model):
         description="a list of cycle times, each solved; or {min_s, max_s}: the search "
                     "chooses t_f in the interval")
     control_points: ControlPointsSpec = Field(
-        10, description="B-spline control points per joint m; a list (e.g. [10, 15, 20]) "
-                        "designs every m and recommends over all")
+        "auto", description="B-spline control points per joint m: 'auto' (the tool raises m "
+                            "from 10 while a case is not found or its shortest test still gains; "
+                            "motion/control_points.py), a number, or a list (e.g. [10, 15, 20]) "
+                            "that designs every m and recommends over all")
     starts: Annotated[int, Field(ge=1, le=20, strict=True)] = Field(
         1, description="starts per case: start 0 is the deterministic route set, start k >= 1 "
                        "replaces the uniform motion by a seeded perturbation of it")
@@ -337,8 +341,9 @@ class MotionSpec(_Model):
         return isinstance(self.cycle_times_s, CycleTimeRange)
 
     def control_points_list(self) -> list[int]:
+        """The m of the study's cases: :data:`AUTO` (0) for ``auto``."""
         m = self.control_points
-        return sorted(set(m)) if isinstance(m, list) else [m]
+        return sorted(set(m)) if isinstance(m, list) else [AUTO if m == "auto" else m]
 
 
 class ReliabilitySpec(_Model):

@@ -26,7 +26,7 @@ from motion.drake_model import (RobotModelError, build_plant, chain_from_plant, 
                                 check_inertia, parser_notes)
 from motion.robot import RPM_TO_RAD_S, FixedBody, Joint, Robot, ScrewChain
 
-from . import workcell
+from . import packages, workcell
 from .schema import (LIMIT_FIELDS, MIN_SAMPLES, JointSpec, RobotFile, RobotRef,  # noqa: F401
                      ScrewTableRobot, Study, UrdfRobot, on_grid)
 
@@ -139,7 +139,11 @@ def _merge(data: dict, study_path: Path) -> tuple[dict, Path | None, dict | None
         raise StudyError(f"{shown}: " + _one_line(err)) from None
     merged_robot = {**raw["robot"], **{k: v for k, v in robot.items() if k != "file"}}
     if merged_robot.get("source") == "urdf":  # the URDF is relative to the robot file
-        merged_robot["urdf"] = str((path.parent / merged_robot["urdf"]).resolve())
+        try:
+            merged_robot["urdf"] = str(packages.resolve(merged_robot["urdf"], path.parent,
+                                                        f"{shown}: robot.urdf").resolve())
+        except packages.PackageError as exc:
+            raise StudyError(str(exc)) from None
     if isinstance(merged_robot.get("srdf"), str):  # relative to the file that names it
         base = study_path.parent if "srdf" in robot else path.parent
         merged_robot["srdf"] = str((base / merged_robot["srdf"]).resolve())
@@ -205,8 +209,10 @@ def _resolve_urdf(study: Study, origin: Origin, where) -> tuple[Study, Origin]:
     """Joints matched by name, locked joints welded, limits filled from and checked against
     the URDF's ``<limit>``; joints in chain order."""
     r = study.robot
-    path = Path(r.urdf) if Path(r.urdf).is_absolute() else (origin.study_path.parent / r.urdf)
-    path = path.resolve()
+    try:
+        path = packages.resolve(r.urdf, origin.study_path.parent, where("robot.urdf")).resolve()
+    except packages.PackageError as exc:
+        raise StudyError(str(exc)) from None
     text = _read_text(path, where("robot.urdf"))
     try:
         _, ujoints = urdf_io.parse(text, where("robot.urdf"))

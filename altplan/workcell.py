@@ -13,6 +13,7 @@ from urllib.parse import unquote, urlparse
 
 import numpy as np
 
+from altplan import packages
 from motion.collision import FLOOR, PAYLOAD, Geometry, KeepOutBox, PayloadShape, Workcell
 from motion.collision import scene_of
 
@@ -23,12 +24,12 @@ class WorkcellError(ValueError):
 
 def _mesh_path(filename: str, base: Path, link: str) -> Path:
     where = f"robot.urdf: link {link!r} <collision> mesh {filename!r}"
-    if filename.startswith("package://"):
-        raise WorkcellError(f"{where}: package:// URIs are not resolved here; give the path "
-                            "relative to the URDF")
-    path = Path(unquote(urlparse(filename).path)) if filename.startswith("file://") \
-        else Path(filename)
-    path = path if path.is_absolute() else (base / path)
+    if filename.startswith("file://"):
+        filename = unquote(urlparse(filename).path)
+    try:
+        path = packages.resolve(filename, base, where)
+    except packages.PackageError as exc:
+        raise WorkcellError(str(exc)) from None
     if not path.is_file():
         raise WorkcellError(f"{where}: no such file {path}; ship the mesh with the URDF or "
                             "remove the <collision>")

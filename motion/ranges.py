@@ -165,15 +165,18 @@ def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
 
 def reachable(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
               starts: list, *, perturbed: int = PERTURBED_STARTS, seed: int = 0,
-              af_initial=None) -> JointRanges:
+              af_initial=None, minima: bool = True) -> JointRanges:
     """Each joint's AF range from ``starts`` (motions x) plus seeded perturbations: every
     maximum, then every minimum, in one process (a design search runs the
-    :func:`reach_joint` calls as separate tasks instead)."""
+    :func:`reach_joint` calls as separate tasks instead). ``minima=False`` searches only the
+    maxima (the bound): where an equal-life motion is already found the ranges overlap, and
+    the minima shown are those of the motions met."""
     ranges = witnessed(robot, motion, safeguards, starts)
     if af_initial is None:
         af_initial = verify(robot, motion, motion.initial_x(),
                             **_check(safeguards, motion.n)).af
-    for sense in (1.0, -1.0):  # maxima first: they set the depth a minimum needs
+    for sense in (1.0, -1.0) if minima else (1.0,):  # maxima first: they set the depth a
+        # minimum needs
         for j in range(motion.n):
             reach_joint(robot, motion, T_n_h, safeguards, dt_s, j, sense, starts, ranges,
                         perturbed=perturbed, seed=seed, af_initial=af_initial)

@@ -305,10 +305,15 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
                                      <= np.asarray(rate) * (1 + 1e-5)))
         # clearance: what the 20 ms grid missed at 1 ms is added to the solve's clearance
         clear_ok = v.min_clearance_m is None or v.min_clearance_m >= v.clearance_required_m
-        if not clear_ok:
+        if not clear_ok and runs[-1].converged:
             clear_extra += v.clearance_required_m - v.min_clearance_m + 1e-4
         equal = not final.equal_life or _cv(T_n / np.asarray(v.af)) <= CV_TARGET
-        if not runs[-1].converged or (torque_ok and averages_ok and equal and clear_ok):
+        # A solve that stopped inside an obstacle usually met a pair it did not constrain (only
+        # pairs near the clearance at its start are: collision.ClearanceGrid); the re-solve
+        # starts there, so that pair is constrained. UR5 + 4 kg at 2 s, m = 10: equalize had
+        # stopped at CV 0.055 % with the payload 10 cm through the floor.
+        if (not runs[-1].converged and clear_ok) or (torque_ok and averages_ok and equal
+                                                     and clear_ok):
             break
     case = CaseResult(motion.t_f_s, final.name, x, _merge(runs), v, af_initial, rounds, T_n)
     return drake_checked(robot, motion, case, check_dt_s) if verify_drake else case

@@ -63,6 +63,8 @@ class Design:
     routes: dict[str, list[Route]] = field(default_factory=dict)
     chosen: dict[str, str] = field(default_factory=dict)  # objective -> why this route
     ranges: JointRanges | None = None
+    m: int = 0  # control points of its motion when the tool chose them (0: the case's own)
+    m_tried: list = field(default_factory=list)  # motion.control_points.Trial per m tried
 
 
 def _motion(like: SplineMotion, t_f_s: float) -> SplineMotion:
@@ -100,8 +102,11 @@ def _spread_routes(robot, motion, T_n_h, safeguards, dt_s, polish, seed, kw):
 
 
 def design_equalize(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
-                    dt_s: float, af_initial=None, seed: int = 0) -> tuple[CaseResult, list[Route]]:
-    """Drake's check is left to :func:`design`, which runs it on the results it returns."""
+                    dt_s: float, af_initial=None, seed: int = 0,
+                    quick: bool = False) -> tuple[CaseResult, list[Route]]:
+    """Drake's check is left to :func:`design`, which runs it on the results it returns.
+    ``quick``: no least-squares routes and no resumed solve (a lower m of an auto-m case,
+    where a stall is answered by more control points instead)."""
     kw = dict(dt_s=dt_s, verify_drake=False, af_initial=af_initial)
     first = optimize(robot, motion, [Equalize], T_n_h, safeguards, maxiter=FIRST_TRY_MAXITER,
                      **kw)
@@ -124,6 +129,8 @@ def design_equalize(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeg
         if _found(cont):
             return _with_totals(cont, attempts, f"; the uniform start stalled "
                                 f"({first.solve.message}), continued from the {name}"), routes
+    if quick:
+        return _with_totals(first, attempts), routes
     for name, c in _spread_routes(robot, motion, T_n_h, safeguards, dt_s, Equalize, seed, kw):
         attempts.append(c)
         routes.append(Route.of(name, c))
@@ -162,7 +169,7 @@ def _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s, starts, kw):
 
 def design_shortest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
                     dt_s: float, equalized: CaseResult, ranges: JointRanges | None = None,
-                    seed: int = 0) -> tuple[CaseResult, list[Route], str]:
+                    seed: int = 0, quick: bool = False) -> tuple[CaseResult, list[Route], str]:
     kw = dict(dt_s=dt_s, verify_drake=False, af_initial=equalized.af_initial)
     tried = [("the equalize optimum", optimize(robot, motion, [Shortest], T_n_h, safeguards,
                                               x0=equalized.x, **kw))]
@@ -175,7 +182,7 @@ def design_shortest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeg
         robot, ranges, [motion.initial_x()])
     more, relaxed = _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s, starts, kw)
     tried += more
-    if not any(_found(c) for _, c in tried):
+    if not quick and not any(_found(c) for _, c in tried):
         tried += list(_spread_routes(robot, motion, T_n_h, safeguards, dt_s, Shortest, seed, kw))
     routes = [Route.of(name, c) for name, c in tried]
     good = [(n, c) for n, c in tried if _found(c)]
@@ -202,7 +209,8 @@ def seeded(robot: Robot, motion: SplineMotion, start: int) -> SplineMotion:
 
 
 def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safeguards,
-           dt_s: float, *, ranges: bool | None = None, seed: int = 0) -> Design:
+           dt_s: float, *, ranges: bool | None = None, seed: int = 0,
+           quick: bool = False) -> Design:
     """Test modes of one cycle time for the requested objectives (shortest needs equalize).
     Each joint's reachable AF range is computed when ``ranges`` is True, or when it is None and
     ``shortest`` is asked for; False skips it (a design search adds them later, where they
@@ -210,7 +218,8 @@ def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Sa
     check = dict(torque_margin=safeguards.torque_margin,
                  torque_rate_max_Nm_s=safeguards.torque_rate_max_Nm_s, drake=False)
     af_initial = verify(robot, motion, motion.initial_x(), **check).af  # once per cycle time
-    eq, eq_routes = design_equalize(robot, motion, T_n_h, safeguards, dt_s, af_initial, seed)
+    eq, eq_routes = design_equalize(robot, motion, T_n_h, safeguards, dt_s, af_initial, seed,
+                                    quick)
     out = Design({})
     if ranges or (ranges is None and "shortest" in objectives):
         starts = [motion.initial_x()] + ([eq.x] if eq.feasible else [])
@@ -218,7 +227,7 @@ def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Sa
                                af_initial=af_initial)
     if "shortest" in objectives:
         sh, routes, why = design_shortest(robot, motion, T_n_h, safeguards, dt_s, eq,
-                                          out.ranges, seed)
+                                          out.ranges, seed, quick)
         out.cases["shortest"], out.routes["shortest"], out.chosen["shortest"] = sh, routes, why
         if not _found(eq) and _found(sh):  # an equal-life motion is a minimum of Eq. (16)
             polished = optimize(robot, motion, [Equalize], T_n_h, safeguards, x0=sh.x,
@@ -263,14 +272,16 @@ def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
 
 
 def add_ranges(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
-               d: Design, seed: int = 0, ranges: JointRanges | None = None) -> bool:
+               d: Design, seed: int = 0, ranges: JointRanges | None = None,
+               minima: bool = True) -> bool:
     """The joints' reachable ranges of a design found without them (the design search's best
     cycle times; ``ranges`` if they were computed elsewhere, e.g. one task per joint), and
     ``shortest`` tried again by max-min from the motions that maximise each joint (the routes
     that won at 2 s on the paper robot). Returns whether ``shortest`` changed."""
     modes = range_starts(motion, d)[1:]
     d.ranges = ranges if ranges is not None else reachable(
-        robot, motion, T_n_h, safeguards, dt_s, range_starts(motion, d), seed=seed)
+        robot, motion, T_n_h, safeguards, dt_s, range_starts(motion, d), seed=seed,
+        minima=minima)
     for c in d.cases.values():
         if c.feasible:
             d.ranges.add(c.x, c.verification.af)

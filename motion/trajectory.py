@@ -69,6 +69,36 @@ class SplineMotion:
         P = self.q0[:, None] + (self.qf - self.q0)[:, None] * s[None, :]
         return P[:, 1:-1].ravel()
 
+    def with_control_points(self, m: int) -> "SplineMotion":
+        """The same motion family with ``m`` control points per joint (its start motion carried
+        over by :meth:`carry`)."""
+        if m == self.m:
+            return self
+        other = SplineMotion(self.q0, self.qf, self.t_f_s, m, self.k)
+        if self.x_start is not None:
+            other.x_start = other.carry(self, self.x_start)
+        return other
+
+    def nests(self, coarse: "SplineMotion") -> bool:
+        """Whether every knot of ``coarse`` is a knot of this motion (then :meth:`carry` is
+        exact: knot insertion keeps the curve)."""
+        spans, coarse_spans = self.m - self.k, coarse.m - coarse.k
+        return self.k == coarse.k and spans % coarse_spans == 0
+
+    def carry(self, other: "SplineMotion", x) -> np.ndarray:
+        """This motion's free control points for the curve ``x`` of ``other`` (same poses and
+        t_f): least squares on 1 ms samples of q, with the end control points fixed. Exact (to
+        rounding) when this knot vector contains ``other``'s (:meth:`nests`); else the nearest
+        curve of this family, a start and not the same motion."""
+        t = other.time_grid(1e-3) if round(other.t_f_s / 1e-3) >= 10 * self.m else \
+            np.linspace(0.0, other.t_f_s, 20 * self.m)
+        q = other.sample(x, t).q_rad  # (N, K)
+        B = self.basis(t)  # (K, m)
+        rhs = q.T - np.outer(B[:, :2].sum(axis=1), self.q0) - np.outer(B[:, -2:].sum(axis=1),
+                                                                         self.qf)
+        free, *_ = np.linalg.lstsq(B[:, 2:-2], rhs, rcond=None)  # (m-4, N)
+        return free.T.ravel()
+
     def time_grid(self, dt_s: float) -> np.ndarray:
         k = int(round(self.t_f_s / dt_s))
         if not np.isclose(k * dt_s, self.t_f_s, rtol=0, atol=1e-9 * max(1.0, self.t_f_s)):

@@ -1,0 +1,218 @@
+"""Robustness on vendor cases nobody tuned for (issue 15): random robots, payloads, poses and
+cycle times, each run as a user would run it, with the shipped defaults.
+
+    .venv/bin/python benchmarks/bench_robustness.py --seed 1 --cases 40 [--jobs 2]
+        [--out docs/benchmarks.md]
+
+A case: a robot (UR5 or Panda from ``robots/``, UR10 from the installed example-robot-data
+package, ``robots/ur10.yaml``), a steel block on the flange (mass up to the maker's rated
+payload, CoM up to 15 cm off the flange axis and 2-10 cm out along it), start and end poses
+inside the joint limits (10 % in from each end), clear of the floor and of the robot itself by
+the study's 2 cm and holdable (static torque <= 90 % of the cap at both), t_f in 1.5-6 s, both
+objectives, floor and SRDF, ``control_points`` left to its default. Each case is one
+``altplan run CASE -o OUT --jobs 1 --no-pdf``; ``--jobs`` cases run side by side.
+
+Prints per case the status of each objective, m used, the shortest mode's bound fraction and
+the wall time; then found / impossible / not found, the bound fraction's median and 10th
+percentile over found shortest modes, and the median wall per case. ``--out`` appends the
+summary to a Markdown file with the commit, date and core count.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from datetime import date
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from altplan import packages  # noqa: E402
+from altplan.study import StudyError, build_robot, load_study, poses_rad  # noqa: E402
+from motion import urdf as urdf_io  # noqa: E402
+from motion.pin_dynamics import PinocchioDynamics  # noqa: E402
+
+STEEL_KG_M3 = 7850.0
+ROBOTS = {  # robot file, flange link, rated payload [kg] (makers' data sheets)
+    "ur5": ("ur5.yaml", "tool0", 5.0),
+    "ur10": ("ur10.yaml", "tool0", 10.0),
+    "panda": ("panda.yaml", "panda_hand_tcp", 3.0),
+}
+HOLD_FRACTION = 0.9  # a pose whose static torque exceeds this share of the cap is redrawn
+
+
+def _block(rng, mass_kg: float) -> tuple[list[float], dict]:
+    """A steel block of ``mass_kg``: edges in ratio ~ (1.6 : 1 : 0.5) with random jitter."""
+    ratio = np.array([1.6, 1.0, 0.5]) * rng.uniform(0.8, 1.25, 3)
+    edge = (mass_kg / STEEL_KG_M3 / np.prod(ratio)) ** (1 / 3) * ratio
+    a, b, c = edge
+    m = mass_kg
+    inertia = {"Ixx": m / 12 * (b * b + c * c), "Iyy": m / 12 * (a * a + c * c),
+               "Izz": m / 12 * (a * a + b * b), "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0}
+    return [round(float(e), 4) for e in edge], {k: float(v) for k, v in inertia.items()}
+
+
+def _limits(robot_file: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Joint names and angle limits of a robot file (the URDF's <limit>, as the study reads
+    them when the robot file gives none)."""
+    data = yaml.safe_load(robot_file.read_text())
+    names = [j["name"] for j in data["joints"]]
+    path = packages.resolve(data["robot"]["urdf"], robot_file.parent, "robot.urdf")
+    _, ujoints = urdf_io.parse(path.read_text())
+    return (names, np.array([ujoints[n].lower for n in names]),
+            np.array([ujoints[n].upper for n in names]))
+
+
+def _study(name, robot_file: Path, payload, names, q0_deg, qf_deg, t_f_s) -> dict:
+    d = {"name": name, "robot": {"file": str(robot_file)},
+         "joints": [{"name": n, "start_deg": round(float(a), 2), "end_deg": round(float(b), 2)}
+                    for n, a, b in zip(names, q0_deg, qf_deg)],
+         "motion": {"cycle_times_s": [float(t_f_s)], "dt_s": 0.01,
+                    "objectives": ["equalize", "shortest"]},
+         "reliability": {"confidence": 0.9, "samples": 1, "duty_h_per_day": 20}}
+    if payload is not None:
+        d["robot"]["payload"] = payload
+        d["workcell"] = {"floor_z_m": 0.0, "clearance_m": 0.02}
+    return d
+
+
+def _holdable(study_path: Path) -> bool:
+    study = load_study(study_path)
+    robot = build_robot(study, study_path)
+    dyn = PinocchioDynamics(robot.chain)
+    for q in poses_rad(study):
+        z = np.zeros((robot.dof, 1))
+        tau = dyn.torques(q[:, None], z, z)[:, 0]
+        if np.any(np.abs(tau) > HOLD_FRACTION * robot.tau_max_Nm):
+            return False
+    return True
+
+
+def draw(seed: int, count: int, folder: Path) -> list[dict]:
+    """``count`` random cases written as studies into ``folder``."""
+    rng = np.random.default_rng(seed)
+    limits = {k: _limits(ROOT / "robots" / f) for k, (f, _, _) in ROBOTS.items()}
+    cases, redrawn = [], 0
+    while len(cases) < count:
+        key = str(rng.choice(list(ROBOTS)))
+        file, flange, rated = ROBOTS[key]
+        names, lo, hi = limits[key]
+        mass = float(rng.uniform(0.2, 1.0) * rated)
+        r, phi = float(rng.uniform(0.0, 0.15)), float(rng.uniform(0, 2 * np.pi))
+        edge, inertia = _block(rng, mass)
+        payload = {"parent_link": flange, "p_m": [0.0, 0.0, 0.0], "mass_kg": round(mass, 3),
+                   "com_m": [round(float(r * np.cos(phi)), 4), round(float(r * np.sin(phi)), 4),
+                             round(float(rng.uniform(0.02, 0.10)), 4)],
+                   "inertia_kgm2": inertia, "shape": {"box_m": edge}}
+        span = hi - lo
+        q0 = lo + span * rng.uniform(0.1, 0.9, lo.size)
+        qf = np.clip(q0 + np.radians(rng.uniform(-90, 90, lo.size)), lo + 0.1 * span,
+                     hi - 0.1 * span)
+        t_f = round(float(rng.uniform(1.5, 6.0)), 1)
+        name = f"case{len(cases):02d}_{key}"
+        path = folder / f"{name}.yaml"
+        path.write_text(yaml.safe_dump(_study(name, ROOT / "robots" / file, payload, names,
+                                              np.degrees(q0), np.degrees(qf), t_f),
+                                       sort_keys=False))
+        try:
+            ok = _holdable(path)
+        except StudyError:  # a pose in the floor or in the robot itself: a user picks another
+            ok = False
+        if not ok:
+            redrawn += 1
+            continue
+        cases.append({"name": name, "robot": key, "mass_kg": round(mass, 2),
+                      "offset_m": round(r, 3), "t_f_s": t_f, "study": str(path)})
+    print(f"drew {count} cases (seed {seed}); {redrawn} draws redrawn (pose in collision or "
+          "not holdable)", flush=True)
+    return cases
+
+
+def run_case(case: dict, folder: Path) -> dict:
+    out = folder / (case["name"] + "_out")
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "altplan.cli", "run", case["study"], "-o",
+                           str(out), "--jobs", "1", "--no-pdf"], cwd=ROOT, capture_output=True,
+                          text=True)
+    wall = time.perf_counter() - t0
+    row = dict(case, wall_s=round(wall, 1), exit=proc.returncode)
+    try:
+        doc = json.loads((out / "results.json").read_text())
+    except OSError:
+        row["error"] = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+        return row
+    for c in doc["cases"]:
+        row[c["objective"]] = c["equal_life"]
+        row[f"{c['objective']}_m"] = c["control_points"]
+        if c["objective"] == "shortest":
+            row["bound_fraction"] = c["bound_fraction"]
+    return row
+
+
+def summary(rows: list[dict]) -> list[str]:
+    statuses = [r.get(o, "error") for r in rows for o in ("equalize", "shortest")]
+    n = len(statuses)
+    counts = {s: statuses.count(s) for s in ("found", "impossible", "not found", "error")}
+    fr = np.array([r["bound_fraction"] for r in rows if r.get("bound_fraction") is not None])
+    walls = np.array([r["wall_s"] for r in rows])
+    ms = [r.get("shortest_m") for r in rows if r.get("shortest") == "found"]
+    lines = [f"{len(rows)} cases x 2 objectives = {n}: " + ", ".join(
+        f"{k} {v} ({100 * v / n:.0f} %)" for k, v in counts.items() if v)]
+    if fr.size:
+        lines.append(f"shortest found: bound fraction median {100 * np.median(fr):.0f} %, "
+                     f"10th percentile {100 * np.percentile(fr, 10):.0f} % ({fr.size} cases)")
+    lines.append(f"wall per case: median {np.median(walls):.0f} s, max {walls.max():.0f} s; "
+                 f"m used by found shortest modes: " +
+                 ", ".join(f"{m}: {ms.count(m)}" for m in sorted(set(ms))))
+    return lines
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--cases", type=int, default=40)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--keep", help="folder for the studies and outputs (default: a temp dir)")
+    ap.add_argument("--out", help="append the summary to this Markdown file")
+    a = ap.parse_args(argv)
+    folder = Path(a.keep) if a.keep else Path(tempfile.mkdtemp(prefix="altplan_robust_"))
+    folder.mkdir(parents=True, exist_ok=True)
+    cases = draw(a.seed, a.cases, folder)
+    t0 = time.perf_counter()
+    rows = []
+    with ThreadPoolExecutor(a.jobs) as pool:
+        for row in pool.map(lambda c: run_case(c, folder), cases):
+            rows.append(row)
+            print(f"{row['name']:<14} {row['robot']:<5} {row['mass_kg']:5.2f} kg "
+                  f"{100 * row['offset_m']:4.1f} cm t_f {row['t_f_s']:.1f} s: equalize "
+                  f"{row.get('equalize', '-')} (m {row.get('equalize_m')}), shortest "
+                  f"{row.get('shortest', '-')} (m {row.get('shortest_m')}"
+                  + (f", {100 * row['bound_fraction']:.0f} % of bound"
+                     if row.get("bound_fraction") is not None else "")
+                  + f"), {row['wall_s']:.0f} s" + (f" ERROR {row['error']}" if "error" in row
+                                                   else ""), flush=True)
+    lines = summary(rows) + [f"total wall {time.perf_counter() - t0:.0f} s with {a.jobs} jobs"]
+    print("\n".join(lines))
+    (folder / "rows.json").write_text(json.dumps(rows, indent=1))
+    if a.out:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+                                capture_output=True, text=True).stdout.strip()
+        with open(a.out, "a") as f:
+            f.write(f"\n### Robustness, seed {a.seed}, {a.cases} cases (commit {commit}, "
+                    f"{date.today()}, {os.cpu_count()} cores, --jobs {a.jobs})\n\n")
+            f.write("\n".join(f"- {x}" for x in lines) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

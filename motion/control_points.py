@@ -1,0 +1,176 @@
+"""How many control points a case needs: ``motion.control_points: auto`` (issue 15).
+
+The paper's m = 10 is too stiff for vendor arms: measured, a UR5 with 4 kg 3 cm off the flange
+axis at t_f = 2 s was `not found` with both objectives at m = 10 (the equalize route stalled at
+T_accel CV 0.055 % with the payload through the floor) and `found` at m = 17 (common AF 0.0297,
+77 % of its bound). So each case starts at the smallest m of :data:`AUTO_CONTROL_POINTS` and
+goes up
+
+* while an objective is not found: the next m's full design, also started from the previous
+  m's motions (the same curves: see below), so raising m never loses what was found;
+* while ``shortest`` still gains more than :data:`MIN_GAIN` in its common level: one
+  ``shortest`` solve from the previous optimum at the next m (its equalize and shortest modes
+  carry over unchanged).
+
+Every m of the sequence nests the knots of the one before (m - 3 spans: 7, 14, 28), so knot
+insertion carries a motion over exactly (:meth:`SplineMotion.carry`, 1e-15 rad measured): a
+higher m contains every motion of a lower one, its reachable ranges contain theirs, and the
+joints' ranges are computed once, at the m kept, from every motion met on the way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from .objective import Equalize, Safeguards, Shortest
+from .solver import drake_checked, optimize, verify
+from .testmode import (Design, Route, _found, _level, _with_totals, add_ranges, design,
+                       improve_from)
+from .trajectory import SplineMotion
+
+AUTO_CONTROL_POINTS = (10, 17, 31)
+MIN_GAIN = 0.03  # a shortest level gaining less than 3 % at the next m ends the climb
+
+
+@dataclass
+class Trial:
+    """One m tried for a case and how each objective ended there."""
+
+    m: int
+    outcome: dict  # objective -> "found" | message of the route shown
+    level: float | None  # shortest common level (1 / h) if found
+    wall_s: float
+
+    def words(self) -> str:
+        parts = [f"{k}: {'found' if v == 'found' else 'not found, ' + v}"
+                 for k, v in self.outcome.items()]
+        return f"m = {self.m}: " + "; ".join(parts)
+
+
+def _trial(m: int, d: Design) -> Trial:
+    outcome = {k: ("found" if _found(c) else _short(c.solve.message)) for k, c in d.cases.items()}
+    sh = d.cases.get("shortest")
+    level = _level(sh) if sh is not None and _found(sh) else None
+    wall = sum(c.solve.wall_s for c in d.cases.values())
+    return Trial(m, outcome, level, wall)
+
+
+def _short(message: str) -> str:
+    return message.split(";")[0].strip().rstrip(".").lower()
+
+
+def _carried(d: Design, coarse: SplineMotion, fine: SplineMotion) -> list:
+    """The test modes of ``d`` as motions of ``fine`` (named for the route table)."""
+    out = []
+    for name, c in d.cases.items():
+        if c.feasible:
+            out.append((f"the m = {coarse.m} {name} mode", fine.carry(coarse, c.x)))
+    return out
+
+
+def _all_found(d: Design) -> bool:
+    return all(_found(c) for c in d.cases.values())
+
+
+def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safeguards,
+                dt_s: float, *, ranges: bool | None = None, seed: int = 0,
+                sequence=AUTO_CONTROL_POINTS) -> tuple[Design, SplineMotion, list[Trial]]:
+    """The design of one case with m chosen along ``sequence``; returns the design kept, its
+    motion (its m) and every m tried. ``ranges`` as for :func:`motion.testmode.design`,
+    computed once, at the m kept."""
+    tried: list[Trial] = []
+    best = best_motion = None
+    for m in sequence:
+        mo = motion.with_control_points(m)
+        if best is not None and _all_found(best):
+            d = _climb(robot, best, best_motion, mo, T_n_h, safeguards, dt_s)
+            if d is None:
+                tried.append(Trial(m, {"shortest": "no higher common level"}, None, 0.0))
+                break
+        else:  # the full route set only at the last m: below it, a stall means "more m"
+            d = design(robot, mo, objectives, T_n_h, safeguards, dt_s, ranges=False, seed=seed,
+                       quick=m != sequence[-1])
+            if best is not None:  # also from the previous m's modes: the same curves here
+                improve_from(robot, mo, T_n_h, safeguards, dt_s, d,
+                             _carried(best, best_motion, mo))
+                _equalize_from(robot, mo, T_n_h, safeguards, dt_s, d, best, best_motion)
+        tried.append(_trial(m, d))
+        gain = _gain(d, best)
+        # nothing found anywhere: the highest m tried is shown (its ranges contain the lower
+        # m's motions, so "impossible" speaks for every m tried)
+        if best is None or _better(d, best) or _score(d) == _score(best) == (0, 0.0):
+            best, best_motion = d, mo
+        if _all_found(best) and ("shortest" not in best.cases
+                                 or (gain is not None and gain < MIN_GAIN)):
+            break
+    if ranges or (ranges is None and "shortest" in objectives):
+        # a found case overlaps by its own motion: only the maxima (the bound) are searched
+        add_ranges(robot, best_motion, T_n_h, safeguards, dt_s, best, seed=seed,
+                   minima=not _all_found(best))
+    best.m, best.m_tried = best_motion.m, tried
+    return best, best_motion, tried
+
+
+def _gain(d: Design, prev: Design | None) -> float | None:
+    """Relative gain of the shortest level over ``prev`` (None: nothing to compare)."""
+    a, b = d.cases.get("shortest"), None if prev is None else prev.cases.get("shortest")
+    if a is None or b is None or not (_found(a) and _found(b)):
+        return None
+    return _level(a) / _level(b) - 1.0
+
+
+def _score(d: Design) -> tuple:
+    found = sum(_found(c) for c in d.cases.values())
+    sh = d.cases.get("shortest")
+    return found, (_level(sh) if sh is not None and _found(sh) else 0.0)
+
+
+def _better(d: Design, prev: Design) -> bool:
+    a, b = _score(d), _score(prev)
+    return a[0] > b[0] or (a[0] == b[0] and a[1] > b[1] * (1 + 1e-6))
+
+
+def _check(safeguards: Safeguards) -> dict:
+    return dict(torque_margin=safeguards.torque_margin,
+                torque_rate_max_Nm_s=safeguards.torque_rate_max_Nm_s, drake=False)
+
+
+def _climb(robot, prev: Design, coarse: SplineMotion, fine: SplineMotion, T_n_h, safeguards,
+           dt_s) -> Design | None:
+    """``prev`` (every objective found) carried to ``fine`` unchanged, and ``shortest`` tried
+    from its optimum there (only the extra freedom can change it); None if it gained nothing."""
+    cases = {}
+    for name, c in prev.cases.items():
+        x = fine.carry(coarse, c.x)
+        cases[name] = replace(c, x=x, verification=verify(robot, fine, x, **_check(safeguards)))
+    routes = {k: list(v) for k, v in prev.routes.items()}
+    chosen = dict(prev.chosen)
+    sh = cases.get("shortest")
+    if sh is None:
+        return None
+    c = optimize(robot, fine, [Shortest], T_n_h, safeguards, x0=sh.x, dt_s=dt_s,
+                 verify_drake=False, af_initial=sh.af_initial)
+    name = f"the m = {coarse.m} shortest mode"
+    routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}", c))
+    if not _found(c) or _level(c) <= _level(sh) * (1 + 1e-6):
+        return None
+    cases["shortest"] = drake_checked(robot, fine, _with_totals(c, [sh, c]))
+    chosen["shortest"] = f"{chosen.get('shortest', '')}; then from {name} at m = {fine.m}"
+    cases = {k: (v if k == "shortest" else drake_checked(robot, fine, v)) for k, v in
+             cases.items()}
+    return Design(cases, routes, chosen)
+
+
+def _equalize_from(robot, mo, T_n_h, safeguards, dt_s, d: Design, prev: Design,
+                   coarse: SplineMotion) -> None:
+    """``equalize`` at ``mo`` also from the previous m's modes, if it is not found yet."""
+    if "equalize" not in d.cases or _found(d.cases["equalize"]):
+        return
+    for name, x0 in _carried(prev, coarse, mo):
+        c = optimize(robot, mo, [Equalize], T_n_h, safeguards, x0=x0, dt_s=dt_s,
+                     verify_drake=False, af_initial=d.cases["equalize"].af_initial)
+        d.routes.setdefault("equalize", []).append(Route.of(name, c))
+        if _found(c):
+            d.cases["equalize"] = drake_checked(robot, mo, _with_totals(c, [d.cases["equalize"], c]))
+            d.chosen["equalize"] = f"kept the route from {name}"
+            return

@@ -1,0 +1,86 @@
+"""motion.control_points: auto (issue 15): exact knot insertion, the m climb, and what a case
+records of the m it tried."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from altplan.schema import AUTO, MotionSpec
+from motion.control_points import AUTO_CONTROL_POINTS
+from motion.trajectory import SplineMotion
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _motion(m=10):
+    return SplineMotion(np.array([0.1, -0.5, 1.0]), np.array([1.0, 0.2, -0.3]), 2.0, m)
+
+
+@pytest.mark.parametrize("m", AUTO_CONTROL_POINTS[1:])
+def test_carry_is_exact_on_nested_knots(m):
+    coarse, fine = _motion(), _motion().with_control_points(m)
+    assert fine.nests(coarse)
+    x = coarse.uniform_x() + np.random.default_rng(3).normal(0, 0.3, coarse.uniform_x().size)
+    t = coarse.time_grid(1e-3)
+    a, b = coarse.sample(x, t), fine.sample(fine.carry(coarse, x), t)
+    for u, v in ((a.q_rad, b.q_rad), (a.qd_rad_s, b.qd_rad_s), (a.qdd_rad_s2, b.qdd_rad_s2)):
+        assert np.max(np.abs(u - v)) < 1e-9 * max(1.0, np.max(np.abs(u)))
+
+
+def test_carry_is_only_approximate_when_knots_do_not_nest():
+    coarse, fine = _motion(), _motion(15)
+    assert not fine.nests(coarse)
+    x = coarse.uniform_x() + np.random.default_rng(3).normal(0, 0.3, coarse.uniform_x().size)
+    t = coarse.time_grid(1e-3)
+    err = np.abs(coarse.sample(x, t).q_rad - fine.sample(fine.carry(coarse, x), t).q_rad).max()
+    assert 1e-6 < err < 0.05  # close, not the same curve
+
+
+def test_sequence_nests_each_step():
+    ms = AUTO_CONTROL_POINTS
+    assert ms[0] == 10
+    for a, b in zip(ms, ms[1:]):
+        assert _motion(b).nests(_motion(a))
+
+
+def test_auto_is_the_default_and_numbers_mean_what_they_did():
+    assert MotionSpec(cycle_times_s=[2]).control_points == "auto"
+    assert MotionSpec(cycle_times_s=[2]).control_points_list() == [AUTO]
+    assert MotionSpec(cycle_times_s=[2], control_points=10).control_points_list() == [10]
+    assert MotionSpec(cycle_times_s=[2], control_points=[15, 10]).control_points_list() == [10, 15]
+
+
+def test_auto_run_records_the_m_tried(tmp_path):
+    """The planar arm with m left to the tool: every case says which m it used and what each
+    m tried gave; a found case's reason names its m."""
+    data = yaml.safe_load((ROOT / "tests/studies/planar2.yaml").read_text())
+    data["robot"]["urdf"] = str((ROOT / "tests/robots/planar2.urdf").resolve())
+    del data["motion"]["control_points"]
+    data["motion"]["cycle_times_s"] = [2]
+    data["motion"]["objectives"] = ["equalize", "shortest"]
+    study = tmp_path / "auto.yaml"
+    study.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "altplan.cli", "run", str(study), "-o",
+                           str(out), "--no-pdf", "--jobs", "1"], cwd=ROOT, capture_output=True,
+                          text=True)
+    assert proc.returncode in (0, 1), proc.stderr
+    doc = json.loads((out / "results.json").read_text())
+    for c in doc["cases"]:
+        tried = [t["m"] for t in c["control_points_tried"]]
+        assert tried and tried[0] == 10 and tried == sorted(tried)
+        assert set(tried) <= set(AUTO_CONTROL_POINTS)
+        assert c["control_points"] in tried and c["control_points_chosen"]
+        if c["equal_life"] == "found":
+            assert f"found at m = {c['control_points']}" in c["status_reason"]
+        else:
+            assert "tried m = " in c["status_reason"]
+            assert not any(a.startswith("more control points") for a in c["advice"])
+    for c in doc["cases"]:  # the trajectory is that of the m used
+        csv = np.loadtxt(out / c["trajectory_csv"], delimiter=",", skiprows=1)
+        assert csv.shape[0] == 2001

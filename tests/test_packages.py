@@ -1,0 +1,50 @@
+"""package:// URIs of vendor URDFs (altplan/packages.py): the UR10 of the installed
+example-robot-data package loads as it ships, and an unknown package is one line, exit 2."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+from altplan import packages
+from altplan.study import build_robot, load_study
+
+ROOT = Path(__file__).resolve().parents[1]
+UR10 = "package://example-robot-data/robots/ur_description/urdf/ur10_robot.urdf"
+
+
+def _study(tmp_path, robot_file) -> Path:
+    data = {"name": "ur10", "robot": {"file": str(robot_file)},
+            "joints": [{"name": n, "start_deg": a, "end_deg": b} for n, a, b in (
+                ("shoulder_pan_joint", -90, 90), ("shoulder_lift_joint", -110, -70),
+                ("elbow_joint", 100, 60), ("wrist_1_joint", -80, -110),
+                ("wrist_2_joint", -90, -60), ("wrist_3_joint", -90, 90))],
+            "motion": {"cycle_times_s": [2]},
+            "reliability": {"confidence": 0.9, "samples": 1, "duty_h_per_day": 20}}
+    p = tmp_path / "study.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+def test_installed_package_is_found_and_its_urdf_loads(tmp_path):
+    path = packages.resolve(UR10, tmp_path, "robot.urdf")
+    assert path.is_file() and "example-robot-data" in str(path)
+    study_path = _study(tmp_path, ROOT / "robots/ur10.yaml")
+    robot = build_robot(load_study(study_path), study_path)
+    assert robot.dof == 6
+    assert [round(t) for t in robot.tau_max_Nm] == [330, 330, 150, 54, 54, 54]
+    assert robot.geometry is not None  # the package's collision meshes, through package://
+
+
+def test_unknown_package_is_one_line(tmp_path):
+    rf = yaml.safe_load((ROOT / "robots/ur10.yaml").read_text())
+    rf["robot"]["urdf"] = "package://no_such_pkg/urdf/robot.urdf"
+    rf["robot"]["srdf"] = str(ROOT / "robots/ur5.srdf")
+    (tmp_path / "r.yaml").write_text(yaml.safe_dump(rf))
+    proc = subprocess.run([sys.executable, "-m", "altplan.cli", "evaluate",
+                           str(_study(tmp_path, tmp_path / "r.yaml"))], cwd=ROOT,
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no_such_pkg" in lines[0] and "robot.urdf" in lines[0]
