@@ -130,6 +130,7 @@ def draw(seed: int, count: int, folder: Path) -> list[dict]:
             ok = False
         if not ok:
             redrawn += 1
+            path.unlink()
             continue
         cases.append({"name": name, "robot": key, "mass_kg": round(mass, 2),
                       "offset_m": round(r, 3), "t_f_s": t_f, "study": str(path)})

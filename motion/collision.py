@@ -26,6 +26,7 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 
+from .trajectory import peak_windows
 from .urdf import rpy_matrix
 
 FLOOR, PAYLOAD = "floor", "payload"
@@ -292,7 +293,7 @@ def check(scene: Scene, q_rad, t_s, required_m: float) -> ClearanceCheck:
 # span are constraints. UR5 with its payload, t_f = 2 s, both objectives and ranges: 20 ms and
 # 2 windows took 85 s, 40 ms and 1 window 38 s, for the same status (found).
 CLEARANCE_DT_S = 0.04
-WINDOWS_PER_SPAN = 1
+WINDOWS_PER_SPAN = 1  # up to m = 10's 7 spans; half as many per span beyond (peak_windows)
 
 
 class ClearanceGrid:
@@ -318,7 +319,8 @@ class ClearanceGrid:
         self.B_all = motion.basis(t, 0)  # (K, m)
         self.B = self.B_all[:, 2:motion.m - 2]  # (K, nf): dq_i/dx_il
         spans = motion.m - motion.k
-        self.windows = [w for w in np.array_split(np.arange(t.size), spans * WINDOWS_PER_SPAN)
+        self.windows = [w for w in np.array_split(np.arange(t.size),
+                                                  max(1, peak_windows(spans, WINDOWS_PER_SPAN)))
                         if w.size]
         self.active = None  # pair indices, chosen at the first evaluation (the solve's start)
         self._key = None

@@ -91,11 +91,13 @@ def _level(c: CaseResult) -> float:
     return float(np.min(np.asarray(c.verification.af) / c.T_n_h))
 
 
-def _spread_routes(robot, motion, T_n_h, safeguards, dt_s, polish, seed, kw):
-    """Least-squares equal-life starts, each polished by ``polish`` (Equalize or Shortest)."""
+def _spread_routes(robot, motion, T_n_h, safeguards, dt_s, polish, seed, kw, seeded=True):
+    """Least-squares equal-life starts, each polished by ``polish`` (Equalize or Shortest);
+    ``seeded=False``: from the start motion only."""
     starts = [("uniform", motion.initial_x())]
     starts += [(f"seed {k}", x) for k, x in
-               enumerate(perturbed_starts(robot, motion, SPREAD_STARTS, (seed, 7)))]
+               enumerate(perturbed_starts(robot, motion, SPREAD_STARTS if seeded else 0,
+                                          (seed, 7)))]
     for name, x0 in starts:
         yield f"least squares from the {name} motion", optimize(
             robot, motion, [Spread, polish], T_n_h, safeguards, x0=x0, **kw)
@@ -105,15 +107,16 @@ def design_equalize(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeg
                     dt_s: float, af_initial=None, seed: int = 0,
                     quick: bool = False) -> tuple[CaseResult, list[Route]]:
     """Drake's check is left to :func:`design`, which runs it on the results it returns.
-    ``quick``: no least-squares routes and no resumed solve (a lower m of an auto-m case,
-    where a stall is answered by more control points instead)."""
+    ``quick``: the least-squares route from the start motion only, no auxiliary cycle times
+    and no resumed solve (a lower m of an auto-m case, where a stall is answered by more
+    control points instead)."""
     kw = dict(dt_s=dt_s, verify_drake=False, af_initial=af_initial)
     first = optimize(robot, motion, [Equalize], T_n_h, safeguards, maxiter=FIRST_TRY_MAXITER,
                      **kw)
     attempts, routes = [first], [Route.of("uniform motion (the paper's start)", first)]
     if _found(first):
         return first, routes
-    for frac in FALLBACK_FRACTIONS:
+    for frac in () if quick else FALLBACK_FRACTIONS:
         t_short = round(frac * motion.t_f_s / dt_s) * dt_s
         if t_short < 20 * dt_s:
             break
@@ -129,14 +132,15 @@ def design_equalize(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeg
         if _found(cont):
             return _with_totals(cont, attempts, f"; the uniform start stalled "
                                 f"({first.solve.message}), continued from the {name}"), routes
-    if quick:
-        return _with_totals(first, attempts), routes
-    for name, c in _spread_routes(robot, motion, T_n_h, safeguards, dt_s, Equalize, seed, kw):
+    for name, c in _spread_routes(robot, motion, T_n_h, safeguards, dt_s, Equalize, seed, kw,
+                                  seeded=not quick):
         attempts.append(c)
         routes.append(Route.of(name, c))
         if _found(c):
             return _with_totals(c, attempts, f"; the uniform start stalled, found via the {name}"), \
                 routes
+    if quick:
+        return _with_totals(first, attempts), routes
     last = optimize(robot, motion, [Equalize], T_n_h, safeguards, x0=first.x, **kw)
     attempts.append(last)
     routes.append(Route.of("uniform motion, resumed to the full iteration limit", last))
@@ -182,8 +186,9 @@ def design_shortest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeg
         robot, ranges, [motion.initial_x()])
     more, relaxed = _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s, starts, kw)
     tried += more
-    if not quick and not any(_found(c) for _, c in tried):
-        tried += list(_spread_routes(robot, motion, T_n_h, safeguards, dt_s, Shortest, seed, kw))
+    if not any(_found(c) for _, c in tried):
+        tried += list(_spread_routes(robot, motion, T_n_h, safeguards, dt_s, Shortest, seed, kw,
+                                     seeded=not quick))
     routes = [Route.of(name, c) for name, c in tried]
     good = [(n, c) for n, c in tried if _found(c)]
     if good:

@@ -136,3 +136,12 @@ class SplineMotion:
         span = d[k + 2:k + m - 1] - d[2:m - 1]  # delta_{j+k+1} - delta_{j+1}, j = 1..m-3
         c = np.asarray(qd_max_rad_s, float)[:, None] * span[None, :] / k
         return A, b.ravel(), c.ravel()
+
+
+def peak_windows(spans: int, per_span: int) -> int:
+    """Windows of the peak constraints: ``per_span`` per knot span up to m = 10's count (7
+    spans), then half as many per span. Each window's peak constrains all its samples, and
+    SLSQP's cost grows with the rows: UR5 + 4 kg, t_f = 2 s, m = 17, both objectives found in
+    28 s with 2 per span against 33 s with 4; at m = 31, 1 per span lost the torque limit
+    (102-107 % at 1 ms, shortest not found) where 2 per span found 0.176 (4: 0.1745)."""
+    return min(per_span * spans, max(per_span * 7, per_span * spans // 2))
