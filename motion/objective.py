@@ -36,9 +36,6 @@ class Safeguards:
     avg_torque_max_Nm: np.ndarray | None = None
     avg_speed_max_rad_s: np.ndarray | None = None
     clearance_extra_m: float = 0.0  # added to the work cell's clearance inside the solve
-    # torque and torque-rate rows as fractions of their limits instead of N m and N m/s
-    # (``control_points: auto``; the paper's fixed-m method keeps N m rows, unchanged)
-    fraction_rows: bool = False
 
     def scaled(self, tau=1.0, rate=1.0, avg_torque=1.0, avg_speed=1.0,
                clearance_extra_m: float = 0.0) -> "Safeguards":
@@ -50,7 +47,7 @@ class Safeguards:
                           mul(self.torque_rate_max_Nm_s, rate),
                           mul(self.avg_torque_max_Nm, avg_torque),
                           mul(self.avg_speed_max_rad_s, avg_speed),
-                          self.clearance_extra_m + clearance_extra_m, self.fraction_rows)
+                          self.clearance_extra_m + clearance_extra_m)
 
 
 def _finite_or_none(v):
@@ -61,7 +58,7 @@ def _windows(n_samples: int, n_windows: int) -> list[np.ndarray]:
     return [w for w in np.array_split(np.arange(n_samples), n_windows) if w.size]
 
 
-def peak_constraint(values, jac, limit, windows, fraction: bool = False):
+def peak_constraint(values, jac, limit, windows):
     """``limit_i - max_{k in w} |v_ik|`` per joint i and window w, and its Jacobian.
 
     One constraint per window instead of per sample: SLSQP's cost grows steeply with the number
@@ -73,13 +70,10 @@ def peak_constraint(values, jac, limit, windows, fraction: bool = False):
     peak_idx = np.stack([w[np.argmax(np.abs(values[:, w]), axis=1)] for w in windows], axis=1)
     rows = np.arange(n)[:, None]
     v = values[rows, peak_idx]  # (N, W)
-    limit = np.asarray(limit, float)[:, None]
-    scale = limit if fraction else np.ones_like(limit)  # fraction: 1 - |v| / limit
-    fun = ((limit - np.abs(v)) / scale).ravel()
+    fun = (np.asarray(limit, float)[:, None] - np.abs(v)).ravel()
     if jac is None:
         return fun, None
-    return fun, (-(np.sign(v) / scale)[..., None] * jac[rows, peak_idx]).reshape(
-        -1, jac.shape[-1])
+    return fun, (-np.sign(v)[..., None] * jac[rows, peak_idx]).reshape(-1, jac.shape[-1])
 
 
 class _Base:
@@ -94,7 +88,6 @@ class _Base:
         self.log_Tn = np.log(np.asarray(T_n_h, dtype=float) * np.ones(self.n))
         self.tau_limit = np.asarray(safeguards.torque_margin, float) * robot.tau_max_Nm
         self.rate_limit = _finite_or_none(safeguards.torque_rate_max_Nm_s)
-        self.fraction_rows = bool(safeguards.fraction_rows)
         # the gearbox's own limits unless the caller passes (corrected) ones
         self.avg_torque_limit = _finite_or_none(robot.tau_avg_max_Nm if safeguards.avg_torque_max_Nm
                                                 is None else safeguards.avg_torque_max_Nm)
@@ -152,7 +145,7 @@ class _Base:
             e = self.load.evaluate(self.x_of(z), grad=grad)
             d = np.diff(e.tau_Nm[joints], axis=1) / dt
             dd = np.diff(e.dtau_dx[joints], axis=1) / dt if grad else None
-            return peak_constraint(d, dd, self.rate_limit[joints], windows, self.fraction_rows)
+            return peak_constraint(d, dd, self.rate_limit[joints], windows)
 
         return [{"type": "ineq", "fun": lambda z: evaluate(z, False)[0],
                  "jac": lambda z: self._pad(evaluate(z, True)[1])}]
@@ -289,8 +282,7 @@ class Shortest(_Base):
     def constraints(self):
         def torque(z, grad):
             e = self.load.evaluate(self.x_of(z), grad=grad)
-            return peak_constraint(e.tau_Nm, e.dtau_dx, self.tau_limit, self.windows,
-                                   self.fraction_rows)
+            return peak_constraint(e.tau_Nm, e.dtau_dx, self.tau_limit, self.windows)
 
         tau_fun = lambda z: torque(z, False)[0]  # noqa: E731
         tau_jac = lambda z: self._pad(torque(z, True)[1])  # noqa: E731

@@ -265,7 +265,7 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     ones = np.ones(motion.n)
     af_ratio, tau_scale, rate_scale, avg_scale = ones, ones, ones, (ones, ones)
     base = Safeguards(margin, rate, robot.tau_avg_max_Nm, robot.speed_avg_max_rad_s,
-                      safeguards.clearance_extra_m, safeguards.fraction_rows)
+                      safeguards.clearance_extra_m)
     clear_extra = 0.0
     for rounds in range(1, max_rounds + 1):
         guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra)
