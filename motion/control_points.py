@@ -6,11 +6,14 @@ T_accel CV 0.055 % with the payload through the floor) and `found` at m = 17 (co
 77 % of its bound). So each case starts at the smallest m of :data:`AUTO_CONTROL_POINTS` and
 goes up
 
-* while an objective is not found: the next m's full design, also started from the previous
-  m's motions (the same curves: see below), so raising m never loses what was found;
-* while ``shortest`` still gains more than :data:`MIN_GAIN` in its common level: one
-  ``shortest`` solve from the previous optimum at the next m (its equalize and shortest modes
-  carry over unchanged).
+* while an objective is not found: the next m's design, also started from the previous m's
+  motions (the same curves: see below), so raising m never loses what was found. Every m uses
+  the quick route set of :func:`motion.testmode.design` (one least-squares route, from the
+  start motion): the seeded least-squares starts of the full set cost minutes per route at
+  m = 31 (Panda, 189 variables);
+* while ``shortest`` still gains more than :data:`MIN_GAIN` in its common level, up to
+  :data:`CLIMB_MAX_M`: one ``shortest`` solve from the previous optimum at the next m (its
+  equalize and shortest modes carry over unchanged).
 
 Every m of the sequence nests the knots of the one before (m - 3 spans: 7, 14, 28), so knot
 insertion carries a motion over exactly (:meth:`SplineMotion.carry`, 1e-15 rad measured): a
@@ -23,6 +26,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from .objective import Equalize, Safeguards, Shortest
+from .ranges import PERTURBED_STARTS
 from .solver import drake_checked, optimize, verify
 from .testmode import (Design, Route, _found, _level, _with_totals, add_ranges, design,
                        improve_from)
@@ -30,6 +34,12 @@ from .trajectory import SplineMotion
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
 MIN_GAIN = 0.03  # a shortest level gaining less than 3 % at the next m ends the climb
+# A found case climbs no higher than this: one shortest solve at m = 31 from a UR5's m = 17
+# optimum gained nothing, and Panda cases at m = 31 (189 variables, ~2900 constraint rows)
+# ran over 10 min; m = 31 is for cases not found below it.
+CLIMB_MAX_M = 17
+# Above it the ranges start from the start motion and the modes only (no seeded perturbations):
+# a Panda case's ranges at m = 31 with them ran over 10 min.
 
 
 @dataclass
@@ -83,13 +93,15 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
     for m in sequence:
         mo = motion.with_control_points(m)
         if best is not None and _all_found(best):
-            d = _climb(robot, best, best_motion, mo, T_n_h, safeguards, dt_s)
-            if d is None:
-                tried.append(Trial(m, {"shortest": "no higher common level"}, None, 0.0))
+            if m > CLIMB_MAX_M:
                 break
-        else:  # the full route set only at the last m: below it, a stall means "more m"
+            d, wall = _climb(robot, best, best_motion, mo, T_n_h, safeguards, dt_s)
+            if d is None:
+                tried.append(Trial(m, {"shortest": "no higher common level"}, None, wall))
+                break
+        else:  # the quick route set: a stall is answered by more m, not more starts
             d = design(robot, mo, objectives, T_n_h, safeguards, dt_s, ranges=False, seed=seed,
-                       quick=m != sequence[-1])
+                       quick=True)
             if best is not None:  # also from the previous m's modes: the same curves here
                 improve_from(robot, mo, T_n_h, safeguards, dt_s, d,
                              _carried(best, best_motion, mo))
@@ -106,7 +118,8 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
     if ranges or (ranges is None and "shortest" in objectives):
         # a found case overlaps by its own motion: only the maxima (the bound) are searched
         add_ranges(robot, best_motion, T_n_h, safeguards, dt_s, best, seed=seed,
-                   minima=not _all_found(best))
+                   minima=not _all_found(best),
+                   perturbed=PERTURBED_STARTS if best_motion.m <= CLIMB_MAX_M else 0)
     best.m, best.m_tried = best_motion.m, tried
     return best, best_motion, tried
 
@@ -136,9 +149,10 @@ def _check(safeguards: Safeguards) -> dict:
 
 
 def _climb(robot, prev: Design, coarse: SplineMotion, fine: SplineMotion, T_n_h, safeguards,
-           dt_s) -> Design | None:
+           dt_s) -> tuple[Design | None, float]:
     """``prev`` (every objective found) carried to ``fine`` unchanged, and ``shortest`` tried
-    from its optimum there (only the extra freedom can change it); None if it gained nothing."""
+    from its optimum there (only the extra freedom can change it); None if it gained nothing;
+    and the solve's wall time."""
     cases = {}
     for name, c in prev.cases.items():
         x = fine.carry(coarse, c.x)
@@ -147,18 +161,18 @@ def _climb(robot, prev: Design, coarse: SplineMotion, fine: SplineMotion, T_n_h,
     chosen = dict(prev.chosen)
     sh = cases.get("shortest")
     if sh is None:
-        return None
+        return None, 0.0
     c = optimize(robot, fine, [Shortest], T_n_h, safeguards, x0=sh.x, dt_s=dt_s,
                  verify_drake=False, af_initial=sh.af_initial)
     name = f"the m = {coarse.m} shortest mode"
     routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}", c))
     if not _found(c) or _level(c) <= _level(sh) * (1 + 1e-6):
-        return None
+        return None, c.solve.wall_s
     cases["shortest"] = drake_checked(robot, fine, _with_totals(c, [sh, c]))
     chosen["shortest"] = f"{chosen.get('shortest', '')}; then from {name} at m = {fine.m}"
     cases = {k: (v if k == "shortest" else drake_checked(robot, fine, v)) for k, v in
              cases.items()}
-    return Design(cases, routes, chosen)
+    return Design(cases, routes, chosen), c.solve.wall_s
 
 
 def _equalize_from(robot, mo, T_n_h, safeguards, dt_s, d: Design, prev: Design,

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .objective import Equalize, MaxMin, Safeguards, Shortest, Spread
-from .ranges import JointRanges, perturbed_starts, reachable
+from .ranges import PERTURBED_STARTS, JointRanges, perturbed_starts, reachable
 from .robot import Robot
 from .load import LoadModel
 from .solver import CaseResult, drake_checked, optimize, solve, verify
@@ -278,7 +278,7 @@ def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
 
 def add_ranges(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
                d: Design, seed: int = 0, ranges: JointRanges | None = None,
-               minima: bool = True) -> bool:
+               minima: bool = True, perturbed: int = PERTURBED_STARTS) -> bool:
     """The joints' reachable ranges of a design found without them (the design search's best
     cycle times; ``ranges`` if they were computed elsewhere, e.g. one task per joint), and
     ``shortest`` tried again by max-min from the motions that maximise each joint (the routes
@@ -286,7 +286,7 @@ def add_ranges(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards
     modes = range_starts(motion, d)[1:]
     d.ranges = ranges if ranges is not None else reachable(
         robot, motion, T_n_h, safeguards, dt_s, range_starts(motion, d), seed=seed,
-        minima=minima)
+        minima=minima, perturbed=perturbed)
     for c in d.cases.values():
         if c.feasible:
             d.ranges.add(c.x, c.verification.af)
