@@ -320,7 +320,7 @@ class ClearanceGrid:
         self.B = self.B_all[:, 2:motion.m - 2]  # (K, nf): dq_i/dx_il
         spans = motion.m - motion.k
         self.windows = [w for w in np.array_split(np.arange(t.size),
-                                                  max(1, peak_windows(spans, WINDOWS_PER_SPAN)))
+                                                  peak_windows(spans, WINDOWS_PER_SPAN))
                         if w.size]
         self.active = None  # pair indices, chosen at the first evaluation (the solve's start)
         self._key = None

@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 
 from .objective import Equalize, Safeguards, Shortest
 from .ranges import PERTURBED_STARTS
+from .ranges import _check as ranges_check
 from .solver import drake_checked, optimize, verify
 from .testmode import (Design, Route, _found, _level, _with_totals, add_ranges, design,
                        improve_from)
@@ -50,11 +51,6 @@ class Trial:
     outcome: dict  # objective -> "found" | message of the route shown
     level: float | None  # shortest common level (1 / h) if found
     wall_s: float
-
-    def words(self) -> str:
-        parts = [f"{k}: {'found' if v == 'found' else 'not found, ' + v}"
-                 for k, v in self.outcome.items()]
-        return f"m = {self.m}: " + "; ".join(parts)
 
 
 def _trial(m: int, d: Design) -> Trial:
@@ -143,11 +139,6 @@ def _better(d: Design, prev: Design) -> bool:
     return a[0] > b[0] or (a[0] == b[0] and a[1] > b[1] * (1 + 1e-6))
 
 
-def _check(safeguards: Safeguards) -> dict:
-    return dict(torque_margin=safeguards.torque_margin,
-                torque_rate_max_Nm_s=safeguards.torque_rate_max_Nm_s, drake=False)
-
-
 def _climb(robot, prev: Design, coarse: SplineMotion, fine: SplineMotion, T_n_h, safeguards,
            dt_s) -> tuple[Design | None, float]:
     """``prev`` (every objective found) carried to ``fine`` unchanged, and ``shortest`` tried
@@ -156,7 +147,7 @@ def _climb(robot, prev: Design, coarse: SplineMotion, fine: SplineMotion, T_n_h,
     cases = {}
     for name, c in prev.cases.items():
         x = fine.carry(coarse, c.x)
-        cases[name] = replace(c, x=x, verification=verify(robot, fine, x, **_check(safeguards)))
+        cases[name] = replace(c, x=x, verification=verify(robot, fine, x, **ranges_check(safeguards, fine.n)))
     routes = {k: list(v) for k, v in prev.routes.items()}
     chosen = dict(prev.chosen)
     sh = cases.get("shortest")

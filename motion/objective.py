@@ -379,35 +379,3 @@ class Spread(Shortest):
         r = self.log_a(e) - z[-1]
         return np.append(r @ (e.daf_dx / e.af[:, None]), -r.sum())
 
-
-class Feasible(Shortest):
-    """``min 1/2 sum ((x - x_0) / step)^2`` within every hard limit (torque, speed, angle,
-    rate, averages, clearance), no equal-life condition: the motion nearest the start that
-    keeps every limit -- a start for the other objectives when the start motion itself
-    breaks a limit (e.g. the uniform motion of a vendor arm passing a link through another).
-
-    ``step`` is each joint's largest control-point spacing its speed limit allows, so a unit
-    of the objective is one such step for every joint whatever its range.
-    """
-
-    name = "feasible"
-    n_extra = 0
-    equal_life = False
-    ftol = 1e-6
-
-    def level_constraints(self):
-        return []
-
-    def initial(self, x0):
-        self.x_ref = np.asarray(x0, dtype=float).copy()
-        _, _, c = self.load.motion.speed_constraint(self.load.robot.qd_max_rad_s)
-        step = c.reshape(self.n, -1).min(axis=1)
-        self.w = 1.0 / np.repeat(step, self.nf) ** 2
-        return self.x_ref.copy()
-
-    def fun(self, z):
-        d = self.x_of(z) - self.x_ref
-        return 0.5 * float(d @ (self.w * d))
-
-    def jac(self, z):
-        return self.w * (self.x_of(z) - self.x_ref)

@@ -175,8 +175,8 @@ def reachable(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
     if af_initial is None:
         af_initial = verify(robot, motion, motion.initial_x(),
                             **_check(safeguards, motion.n)).af
-    for sense in (1.0, -1.0) if minima else (1.0,):  # maxima first: they set the depth a
-        # minimum needs
+    # maxima first: they set the depth a minimum needs
+    for sense in (1.0, -1.0) if minima else (1.0,):
         for j in range(motion.n):
             reach_joint(robot, motion, T_n_h, safeguards, dt_s, j, sense, starts, ranges,
                         perturbed=perturbed, seed=seed, af_initial=af_initial)

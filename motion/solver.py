@@ -308,10 +308,10 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         if not clear_ok and runs[-1].converged:
             clear_extra += v.clearance_required_m - v.min_clearance_m + 1e-4
         equal = not final.equal_life or _cv(T_n / np.asarray(v.af)) <= CV_TARGET
-        # A solve that stopped inside an obstacle usually met a pair it did not constrain (only
+        # A solve that stopped inside an obstacle may have met a pair it did not constrain (only
         # pairs near the clearance at its start are: collision.ClearanceGrid); the re-solve
-        # starts there, so that pair is constrained. UR5 + 4 kg at 2 s, m = 10: equalize had
-        # stopped at CV 0.055 % with the payload 10 cm through the floor.
+        # starts there, so that pair is constrained. (UR5 + 4 kg at 2 s, m = 10, stopped with
+        # the payload 103 mm through the floor: the re-solve did not get it out.)
         if (not runs[-1].converged and clear_ok) or (torque_ok and averages_ok and equal
                                                      and clear_ok):
             break
