@@ -160,6 +160,9 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
         "T_accel_cv": c.t_accel_cv,
         "af_reachable": None if design.ranges is None or not np.all(
             np.isfinite(design.ranges.hi)) else design.ranges.pairs(),
+        "af_reachable_searched": None if design.ranges is None else [
+            [bool(a), bool(b)] for a, b in zip(design.ranges.lo_searched,
+                                               design.ranges.hi_searched)],
         "bound": bound,
         "bound_fraction": None if bound is None or status != FOUND else level / bound["level_per_h"],
         "routes": [vars(r) for r in design.routes.get(name, [])],

@@ -29,8 +29,8 @@ from .objective import Equalize, Safeguards, Shortest
 from .ranges import PERTURBED_STARTS
 from .ranges import _check as ranges_check
 from .solver import drake_checked, optimize, verify
-from .testmode import (Design, Route, _found, _level, _with_totals, add_ranges, design,
-                       improve_from)
+from .testmode import (MAXITER, Design, Route, _found, _level, _with_totals, add_ranges,
+                       design, improve_from)
 from .trajectory import SplineMotion
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
@@ -41,6 +41,10 @@ MIN_GAIN = 0.03  # a shortest level gaining less than 3 % at the next m ends the
 CLIMB_MAX_M = 17
 # Above it the ranges start from the start motion and the modes only (no seeded perturbations):
 # a Panda case's ranges at m = 31 with them ran over 10 min.
+# Below the last m a solve stops at this many iterations (500 otherwise): a stall there is
+# answered by more control points. Converged solves took up to 221 iterations (shortest,
+# Panda, m = 17); the UR5 + 4 kg case spent 52 s of its 88 s at m = 10 in 500-iteration stalls.
+LOW_M_MAXITER = 250
 
 
 @dataclass
@@ -88,20 +92,21 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
     best = best_motion = None
     for m in sequence:
         mo = motion.with_control_points(m)
+        cap = LOW_M_MAXITER if m < sequence[-1] else MAXITER
         if best is not None and _all_found(best):
             if m > CLIMB_MAX_M:
                 break
-            d, wall = _climb(robot, best, best_motion, mo, T_n_h, safeguards, dt_s)
+            d, wall = _climb(robot, best, best_motion, mo, T_n_h, safeguards, dt_s, cap)
             if d is None:
                 tried.append(Trial(m, {"shortest": "no higher common level"}, None, wall))
                 break
         else:  # the quick route set: a stall is answered by more m, not more starts
             d = design(robot, mo, objectives, T_n_h, safeguards, dt_s, ranges=False, seed=seed,
-                       quick=True)
+                       quick=True, maxiter=cap)
             if best is not None:  # also from the previous m's modes: the same curves here
                 improve_from(robot, mo, T_n_h, safeguards, dt_s, d,
-                             _carried(best, best_motion, mo))
-                _equalize_from(robot, mo, T_n_h, safeguards, dt_s, d, best, best_motion)
+                             _carried(best, best_motion, mo), cap)
+                _equalize_from(robot, mo, T_n_h, safeguards, dt_s, d, best, best_motion, cap)
         tried.append(_trial(m, d))
         gain = _gain(d, best)
         # nothing found anywhere: the highest m tried is shown (its ranges contain the lower
@@ -115,7 +120,8 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
         # a found case overlaps by its own motion: only the maxima (the bound) are searched
         add_ranges(robot, best_motion, T_n_h, safeguards, dt_s, best, seed=seed,
                    minima=not _all_found(best),
-                   perturbed=PERTURBED_STARTS if best_motion.m <= CLIMB_MAX_M else 0)
+                   perturbed=PERTURBED_STARTS if best_motion.m <= CLIMB_MAX_M else 0,
+                   maxiter=LOW_M_MAXITER if best_motion.m < sequence[-1] else MAXITER)
     best.m, best.m_tried = best_motion.m, tried
     return best, best_motion, tried
 
@@ -140,7 +146,7 @@ def _better(d: Design, prev: Design) -> bool:
 
 
 def _climb(robot, prev: Design, coarse: SplineMotion, fine: SplineMotion, T_n_h, safeguards,
-           dt_s) -> tuple[Design | None, float]:
+           dt_s, maxiter: int = MAXITER) -> tuple[Design | None, float]:
     """``prev`` (every objective found) carried to ``fine`` unchanged, and ``shortest`` tried
     from its optimum there (only the extra freedom can change it); None if it gained nothing;
     and the solve's wall time."""
@@ -154,7 +160,7 @@ def _climb(robot, prev: Design, coarse: SplineMotion, fine: SplineMotion, T_n_h,
     if sh is None:
         return None, 0.0
     c = optimize(robot, fine, [Shortest], T_n_h, safeguards, x0=sh.x, dt_s=dt_s,
-                 verify_drake=False, af_initial=sh.af_initial)
+                 verify_drake=False, af_initial=sh.af_initial, maxiter=maxiter)
     name = f"the m = {coarse.m} shortest mode"
     routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}", c))
     if not _found(c) or _level(c) <= _level(sh) * (1 + 1e-6):
@@ -167,13 +173,14 @@ def _climb(robot, prev: Design, coarse: SplineMotion, fine: SplineMotion, T_n_h,
 
 
 def _equalize_from(robot, mo, T_n_h, safeguards, dt_s, d: Design, prev: Design,
-                   coarse: SplineMotion) -> None:
+                   coarse: SplineMotion, maxiter: int = MAXITER) -> None:
     """``equalize`` at ``mo`` also from the previous m's modes, if it is not found yet."""
     if "equalize" not in d.cases or _found(d.cases["equalize"]):
         return
     for name, x0 in _carried(prev, coarse, mo):
         c = optimize(robot, mo, [Equalize], T_n_h, safeguards, x0=x0, dt_s=dt_s,
-                     verify_drake=False, af_initial=d.cases["equalize"].af_initial)
+                     verify_drake=False, af_initial=d.cases["equalize"].af_initial,
+                     maxiter=maxiter)
         d.routes.setdefault("equalize", []).append(Route.of(name, c))
         if _found(c):
             d.cases["equalize"] = drake_checked(robot, mo, _with_totals(c, [d.cases["equalize"], c]))

@@ -49,6 +49,9 @@ class JointRanges:
     hi: np.ndarray
     lo_x: list = field(default_factory=list)
     hi_x: list = field(default_factory=list)
+    # per joint: whether its minimum / maximum was searched (False: only the motions met)
+    lo_searched: list = field(default_factory=list)
+    hi_searched: list = field(default_factory=list)
     solves: int = 0
     iterations: int = 0
     wall_s: float = 0.0
@@ -110,7 +113,8 @@ def witnessed(robot: Robot, motion: SplineMotion, safeguards: Safeguards,
               starts: list) -> JointRanges:
     """The ranges the given motions span (those within every limit at 1 ms)."""
     n = motion.n
-    ranges = JointRanges(np.full(n, np.inf), np.full(n, -np.inf), [None] * n, [None] * n)
+    ranges = JointRanges(np.full(n, np.inf), np.full(n, -np.inf), [None] * n, [None] * n,
+                         [False] * n, [False] * n)
     for x in starts:
         v = verify(robot, motion, x, **_check(safeguards, n))
         if v.feasible:
@@ -133,6 +137,9 @@ def reach_joint(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguard
     if sense < 0 and np.all(np.isfinite(ranges.hi)):
         stop = DEEP_ENOUGH * ranges.level_bound(T_n)[0] * T_n[j]
     own = perturbed_starts(robot, motion, perturbed, (seed, j, int(sense > 0)))
+    flags = ranges.hi_searched if sense > 0 else ranges.lo_searched
+    if len(flags) == n:
+        flags[j] = True
     for x0 in list(starts) + own:
         if sense < 0 and ranges.lo[j] < stop:
             break  # a minimum this deep decides nothing more: skip the other starts
@@ -157,6 +164,9 @@ def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
                 out.hi[j], out.hi_x[j] = r.hi[j], r.hi_x[j]
             if r.lo[j] < out.lo[j]:
                 out.lo[j], out.lo_x[j] = r.lo[j], r.lo_x[j]
+            for a, b in ((out.lo_searched, r.lo_searched), (out.hi_searched, r.hi_searched)):
+                if len(a) == len(b) == out.lo.size:
+                    a[j] = a[j] or b[j]
         out.solves += r.solves - base.solves
         out.iterations += r.iterations - base.iterations
         out.wall_s += r.wall_s - base.wall_s
@@ -169,15 +179,25 @@ def reachable(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
     """Each joint's AF range from ``starts`` (motions x) plus seeded perturbations: every
     maximum, then every minimum, in one process (a design search runs the
     :func:`reach_joint` calls as separate tasks instead). ``minima=False`` searches only the
-    maxima (the bound): where an equal-life motion is already found the ranges overlap, and
-    the minima shown are those of the motions met."""
+    bound, ``min_j hi_j / T_n,j``: where an equal-life motion is already found the ranges
+    overlap, and the minima shown are those of the motions met. The joint lowest so far is
+    maximised first, then the lowest again, until it is one already maximised: a joint left
+    out starts above the bound, and maximising it could only raise it further.
+    ``JointRanges.hi_searched`` says which joints were maximised."""
     ranges = witnessed(robot, motion, safeguards, starts)
     if af_initial is None:
         af_initial = verify(robot, motion, motion.initial_x(),
                             **_check(safeguards, motion.n)).af
+    kw = dict(perturbed=perturbed, seed=seed, af_initial=af_initial)
+    if not minima:
+        T_n = np.asarray(T_n_h, float) * np.ones(motion.n)
+        while True:
+            j = int(np.argmin(ranges.hi / T_n))  # -inf (nothing feasible met) first
+            if ranges.hi_searched[j]:
+                return ranges
+            reach_joint(robot, motion, T_n_h, safeguards, dt_s, j, 1.0, starts, ranges, **kw)
     # maxima first: they set the depth a minimum needs
-    for sense in (1.0, -1.0) if minima else (1.0,):
+    for sense in (1.0, -1.0):
         for j in range(motion.n):
-            reach_joint(robot, motion, T_n_h, safeguards, dt_s, j, sense, starts, ranges,
-                        perturbed=perturbed, seed=seed, af_initial=af_initial)
+            reach_joint(robot, motion, T_n_h, safeguards, dt_s, j, sense, starts, ranges, **kw)
     return ranges

@@ -309,11 +309,12 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
             clear_extra += v.clearance_required_m - v.min_clearance_m + 1e-4
         equal = not final.equal_life or _cv(T_n / np.asarray(v.af)) <= CV_TARGET
         # A solve that stopped inside an obstacle may have met a pair it did not constrain (only
-        # pairs near the clearance at its start are: collision.ClearanceGrid); the re-solve
-        # starts there, so that pair is constrained. (UR5 + 4 kg at 2 s, m = 10, stopped with
-        # the payload 103 mm through the floor: the re-solve did not get it out.)
-        if (not runs[-1].converged and clear_ok) or (torque_ok and averages_ok and equal
-                                                     and clear_ok):
+        # pairs near the clearance at its start are: collision.ClearanceGrid); one re-solve
+        # starts there, so that pair is constrained. Only one: UR5 + 4 kg at 2 s, m = 10, stopped
+        # with the payload 103 mm through the floor and three more re-solves (29 s of its 88 s)
+        # did not get it out; a Panda maximisation spent 40 s on them, all ending the same way.
+        if (not runs[-1].converged and (clear_ok or rounds >= 2)) or (
+                torque_ok and averages_ok and equal and clear_ok):
             break
     case = CaseResult(motion.t_f_s, final.name, x, _merge(runs), v, af_initial, rounds, T_n)
     return drake_checked(robot, motion, case, check_dt_s) if verify_drake else case

@@ -34,6 +34,7 @@ FALLBACK_FRACTIONS = (0.8, 0.6)
 # Converged uniform starts took 9-63 iterations in every run measured; a stalling one is cut off
 # here and handed to the fallbacks, and only if those fail too is it resumed to the full limit.
 FIRST_TRY_MAXITER = 70
+MAXITER = 500  # each solve's iteration limit (motion.solver.optimize's default)
 SPREAD_STARTS = 2  # seeded starts of the least-squares route, besides the uniform motion
 MAXMIN_KEPT = 3  # max-min results (best first) that go on to the equal-life solve
 
@@ -105,14 +106,14 @@ def _spread_routes(robot, motion, T_n_h, safeguards, dt_s, polish, seed, kw, see
 
 def design_equalize(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
                     dt_s: float, af_initial=None, seed: int = 0,
-                    quick: bool = False) -> tuple[CaseResult, list[Route]]:
+                    quick: bool = False, maxiter: int = MAXITER) -> tuple[CaseResult, list[Route]]:
     """Drake's check is left to :func:`design`, which runs it on the results it returns.
     ``quick``: the least-squares route from the start motion only, no auxiliary cycle times
     and no resumed solve (a lower m of an auto-m case, where a stall is answered by more
     control points instead)."""
-    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=af_initial)
-    first = optimize(robot, motion, [Equalize], T_n_h, safeguards, maxiter=FIRST_TRY_MAXITER,
-                     **kw)
+    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=af_initial, maxiter=maxiter)
+    first = optimize(robot, motion, [Equalize], T_n_h, safeguards,
+                     **dict(kw, maxiter=min(maxiter, FIRST_TRY_MAXITER)))
     attempts, routes = [first], [Route.of("uniform motion (the paper's start)", first)]
     if _found(first):
         return first, routes
@@ -173,8 +174,9 @@ def _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s, starts, kw):
 
 def design_shortest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
                     dt_s: float, equalized: CaseResult, ranges: JointRanges | None = None,
-                    seed: int = 0, quick: bool = False) -> tuple[CaseResult, list[Route], str]:
-    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=equalized.af_initial)
+                    seed: int = 0, quick: bool = False,
+                    maxiter: int = MAXITER) -> tuple[CaseResult, list[Route], str]:
+    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=equalized.af_initial, maxiter=maxiter)
     tried = [("the equalize optimum", optimize(robot, motion, [Shortest], T_n_h, safeguards,
                                               x0=equalized.x, **kw))]
     # Max-min starts: the uniform motion and the motion that maximises each joint. Paper robot,
@@ -215,7 +217,7 @@ def seeded(robot: Robot, motion: SplineMotion, start: int) -> SplineMotion:
 
 def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safeguards,
            dt_s: float, *, ranges: bool | None = None, seed: int = 0,
-           quick: bool = False) -> Design:
+           quick: bool = False, maxiter: int = MAXITER) -> Design:
     """Test modes of one cycle time for the requested objectives (shortest needs equalize).
     Each joint's reachable AF range is computed when ``ranges`` is True, or when it is None and
     ``shortest`` is asked for; False skips it (a design search adds them later, where they
@@ -224,7 +226,7 @@ def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Sa
                  torque_rate_max_Nm_s=safeguards.torque_rate_max_Nm_s, drake=False)
     af_initial = verify(robot, motion, motion.initial_x(), **check).af  # once per cycle time
     eq, eq_routes = design_equalize(robot, motion, T_n_h, safeguards, dt_s, af_initial, seed,
-                                    quick)
+                                    quick, maxiter)
     out = Design({})
     if ranges or (ranges is None and "shortest" in objectives):
         starts = [motion.initial_x()] + ([eq.x] if eq.feasible else [])
@@ -232,7 +234,7 @@ def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Sa
                                af_initial=af_initial)
     if "shortest" in objectives:
         sh, routes, why = design_shortest(robot, motion, T_n_h, safeguards, dt_s, eq,
-                                          out.ranges, seed, quick)
+                                          out.ranges, seed, quick, maxiter)
         out.cases["shortest"], out.routes["shortest"], out.chosen["shortest"] = sh, routes, why
         if not _found(eq) and _found(sh):  # an equal-life motion is a minimum of Eq. (16)
             polished = optimize(robot, motion, [Equalize], T_n_h, safeguards, x0=sh.x,
@@ -255,7 +257,8 @@ def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Sa
 
 
 def improve_from(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
-                 dt_s: float, d: Design, starts: list[tuple[str, np.ndarray]]) -> bool:
+                 dt_s: float, d: Design, starts: list[tuple[str, np.ndarray]],
+                 maxiter: int = MAXITER) -> bool:
     """Try ``shortest`` from other motions (e.g. the optima of neighbouring cycle times: the
     same control points, played slower or faster); keep a found result with a higher common
     level. Paper robot, m = 10: 6 s from the 5 s optimum 0.122 -> 0.158, 7 s from the 8 s one
@@ -263,7 +266,7 @@ def improve_from(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguar
     if "shortest" not in d.cases:
         return False
     current = d.cases["shortest"]
-    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=current.af_initial)
+    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=current.af_initial, maxiter=maxiter)
     changed = False
     for name, x0 in starts:
         c = optimize(robot, motion, [Shortest], T_n_h, safeguards, x0=x0, **kw)
@@ -278,7 +281,8 @@ def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
 
 def add_ranges(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
                d: Design, seed: int = 0, ranges: JointRanges | None = None,
-               minima: bool = True, perturbed: int = PERTURBED_STARTS) -> bool:
+               minima: bool = True, perturbed: int = PERTURBED_STARTS,
+               maxiter: int = MAXITER) -> bool:
     """The joints' reachable ranges of a design found without them (the design search's best
     cycle times; ``ranges`` if they were computed elsewhere, e.g. one task per joint), and
     ``shortest`` tried again by max-min from the motions that maximise each joint (the routes
@@ -292,7 +296,8 @@ def add_ranges(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards
             d.ranges.add(c.x, c.verification.af)
     if "shortest" not in d.cases:
         return False
-    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=d.cases["shortest"].af_initial)
+    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=d.cases["shortest"].af_initial,
+              maxiter=maxiter)
     tried, relaxed = _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s,
                                     _maximisers(robot, d.ranges, modes), kw)
     changed = False

@@ -21,6 +21,7 @@ from motion.drake_model import DrakeInverseDynamics
 from motion.load import LoadModel
 from motion.objective import Equalize, Safeguards, Shortest
 from motion.solver import CV_TARGET, optimize, sample_motion, solve
+from motion.ranges import reachable
 from motion.testmode import design
 from motion.trajectory import SplineMotion
 from reliability.acceleration import acceleration_factor
@@ -248,6 +249,26 @@ def test_ranges_contain_every_reported_af_and_bound_the_shortest(shortest2):
     assert np.min(af / c.T_n_h) <= bound * (1 + 1e-12)
     assert R.overlap(c.T_n_h)[0]
     assert R.solves >= 2 * 6
+    assert all(R.hi_searched) and all(R.lo_searched)
+
+
+def test_bound_only_ranges_maximise_the_joints_that_set_the_bound(paper, shortest2):
+    """``minima=False`` (a found auto-m case) maximises the lowest joint until the lowest is
+    one already maximised: the joint that sets the bound was searched, every joint left out
+    already lies above it, and no minimum was searched."""
+    _, robot, _, _ = paper
+    motion, c = _motion(paper, 2.0), shortest2.cases["shortest"]
+    T_n = np.asarray(c.T_n_h, float)
+    R = reachable(robot, motion, T_n, Safeguards(np.ones(6)), DT, [motion.initial_x(), c.x],
+                  minima=False)
+    bound, j = R.level_bound(T_n)
+    assert R.hi_searched[j] and not any(R.lo_searched)
+    for k in np.flatnonzero(~np.asarray(R.hi_searched)):
+        assert R.hi[k] / T_n[k] >= bound
+    # a joint that needs a million times the others' test hours sets the bound alone
+    T_far = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1e6])
+    R1 = reachable(robot, motion, T_far, Safeguards(np.ones(6)), DT, [c.x], minima=False)
+    assert R1.hi_searched == [False] * 5 + [True] and R1.level_bound(T_far)[1] == 5
 
 
 # ------------------------------------------------------------------ (f) different T_n per joint
