@@ -1,5 +1,6 @@
 PY := .venv/bin/python
 STAMP := .venv/.installed
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 
 .PHONY: install test test-all report bench clean
 
@@ -12,13 +13,13 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 test: install
-	$(PY) -m pytest -m "not slow"
+	$(PY) -m pytest -m "not slow" --durations=15
 
 test-all: install
-	$(PY) -m pytest
+	$(PY) -m pytest --durations=15
 
 report: install
-	.venv/bin/altplan run studies/yoo2020.yaml -o reports/yoo2020 --objective both
+	.venv/bin/altplan run studies/yoo2020.yaml -o reports/yoo2020 --objective both --jobs $(JOBS)
 
 bench: install
 	$(PY) benchmarks/bench_paper.py

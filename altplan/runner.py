@@ -13,6 +13,7 @@ import io
 import json
 import os
 import platform
+import shlex
 import shutil
 import subprocess
 import sys
@@ -370,8 +371,8 @@ def run_study(study_path, outdir, *, objective=None, cycle_times=None, jobs=None
                 return 128 + stop.signum
             kept = len(list(partial.path.glob("*.pkl")))
             print(f"altplan: stopped by {stop}: every worker ended, {outdir} untouched, {kept} "
-                  f"finished solves kept in {partial.path}; resume with: altplan run "
-                  f"{study_path} -o {outdir} --resume (and the same options)", file=sys.stderr)
+                  f"finished solves kept in {partial.path}; resume with: {resume_command()}",
+                  file=sys.stderr)
             return 128 + stop.signum
         except Exception:  # a failed run leaves nothing behind (bad input, a worker error)
             if partial is not None and not resume:
@@ -380,6 +381,16 @@ def run_study(study_path, outdir, *, objective=None, cycle_times=None, jobs=None
         finally:
             if stage is not None:
                 shutil.rmtree(stage, ignore_errors=True)
+
+
+def resume_command(argv: list[str] | None = None) -> str:
+    """The command line of this run, as typed, with ``--resume``: what resumes it."""
+    argv = list(sys.argv if argv is None else argv)
+    prog = argv[0] if argv and Path(argv[0]).name == "altplan" else "altplan"
+    if argv and Path(argv[0]).name in ("cli.py", "__main__.py"):
+        prog = f"{sys.executable} -m altplan.cli"
+    args = argv[1:] + ([] if "--resume" in argv else ["--resume"])
+    return " ".join([prog] + [shlex.quote(a) for a in args])
 
 
 def _manifest(study: Study, study_path: str, objectives, times, ranges) -> dict:

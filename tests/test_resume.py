@@ -86,3 +86,12 @@ def test_sigterm_stops_every_worker_and_resume_completes(tmp_path):
     assert _numbers(out) == _numbers(ref)
     for f in sorted((ref / "trajectories").iterdir()):
         assert f.read_bytes() == (out / "trajectories" / f.name).read_bytes(), f.name
+
+
+def test_the_resume_hint_is_the_command_as_typed_with_resume():
+    """A stopped run prints the command that resumes it: the same program path (a user who
+    typed .venv/bin/altplan gets .venv/bin/altplan), the same options, then --resume."""
+    from altplan.runner import resume_command
+    typed = [".venv/bin/altplan", "run", "my study.yaml", "-o", "out", "--jobs", "2"]
+    assert resume_command(typed) == ".venv/bin/altplan run 'my study.yaml' -o out --jobs 2 --resume"
+    assert resume_command(typed + ["--resume"]).count("--resume") == 1
