@@ -9,7 +9,9 @@ install: $(STAMP)
 $(STAMP): pyproject.toml
 	python3 -m venv .venv
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[test]'
+	# setuptools warns on every editable install of a flat layout (BuildBackendWarning, a
+	# UserWarning); nothing to act on, so it is kept out of the output
+	PYTHONWARNINGS=ignore::UserWarning $(PY) -m pip install -q -e '.[test]'
 	touch $(STAMP)
 
 test: install
