@@ -117,11 +117,13 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
                                  or (gain is not None and gain < MIN_GAIN)):
             break
     if ranges or (ranges is None and "shortest" in objectives):
-        # a found case overlaps by its own motion: only the maxima (the bound) are searched
+        # only what decides (motion.ranges.reachable, lazy): the bound, and for a case not
+        # found the minima until the ranges overlap; every extreme before "impossible"
         add_ranges(robot, best_motion, T_n_h, safeguards, dt_s, best, seed=seed,
                    minima=not _all_found(best),
                    perturbed=PERTURBED_STARTS if best_motion.m <= CLIMB_MAX_M else 0,
-                   maxiter=LOW_M_MAXITER if best_motion.m < sequence[-1] else MAXITER)
+                   maxiter=LOW_M_MAXITER if best_motion.m < sequence[-1] else MAXITER,
+                   lazy=True)
     best.m, best.m_tried = best_motion.m, tried
     return best, best_motion, tried
 

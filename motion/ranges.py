@@ -175,29 +175,54 @@ def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
 
 def reachable(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
               starts: list, *, perturbed: int = PERTURBED_STARTS, seed: int = 0,
-              af_initial=None, minima: bool = True) -> JointRanges:
+              af_initial=None, minima: bool = True, lazy: bool = False) -> JointRanges:
     """Each joint's AF range from ``starts`` (motions x) plus seeded perturbations: every
     maximum, then every minimum, in one process (a design search runs the
-    :func:`reach_joint` calls as separate tasks instead). ``minima=False`` searches only the
-    bound, ``min_j hi_j / T_n,j``: where an equal-life motion is already found the ranges
-    overlap, and the minima shown are those of the motions met. The joint lowest so far is
-    maximised first, then the lowest again, until it is one already maximised: a joint left
-    out starts above the bound, and maximising it could only raise it further.
-    ``JointRanges.hi_searched`` says which joints were maximised."""
+    :func:`reach_joint` calls as separate tasks instead).
+
+    ``lazy`` (an auto-m case) searches only what decides: first the bound,
+    ``min_j hi_j / T_n,j`` -- the joint lowest so far is maximised, then the lowest again,
+    until it is one already maximised (a joint left out starts above the bound, and maximising
+    it could only raise it further) -- then, likewise, the joint whose minimum is highest, until
+    the ranges met overlap. An overlap of the motions met is an overlap, so "not found" is then
+    decided; when they do not overlap, every extreme is searched as without ``lazy`` before a
+    case can be ``impossible``. ``minima=False`` stops after the bound (a found case: its mode
+    shows the overlap). ``JointRanges.hi_searched`` / ``lo_searched`` say what was searched.
+    UR5 + 4 kg at 2 s, found at m = 17: 2 of 6 joints maximised, 27 SLSQP runs instead of 101."""
     ranges = witnessed(robot, motion, safeguards, starts)
     if af_initial is None:
         af_initial = verify(robot, motion, motion.initial_x(),
                             **_check(safeguards, motion.n)).af
-    kw = dict(perturbed=perturbed, seed=seed, af_initial=af_initial)
-    if not minima:
-        T_n = np.asarray(T_n_h, float) * np.ones(motion.n)
-        while True:
-            j = int(np.argmin(ranges.hi / T_n))  # -inf (nothing feasible met) first
-            if ranges.hi_searched[j]:
+    T_n = np.asarray(T_n_h, float) * np.ones(motion.n)
+
+    def reach(j, sense):
+        reach_joint(robot, motion, T_n_h, safeguards, dt_s, j, sense, starts, ranges,
+                    perturbed=perturbed, seed=seed, af_initial=af_initial)
+
+    if lazy or not minima:
+        _lazy_bound(ranges, T_n, reach)
+        if not minima:
+            return ranges
+        while True:  # the highest minimum, until the ranges met overlap
+            j = int(np.argmax(ranges.lo / T_n))
+            if ranges.lo[j] / T_n[j] <= ranges.level_bound(T_n)[0]:
+                _lazy_bound(ranges, T_n, reach)  # the motions met may have moved it
                 return ranges
-            reach_joint(robot, motion, T_n_h, safeguards, dt_s, j, 1.0, starts, ranges, **kw)
+            if ranges.lo_searched[j]:
+                break  # no overlap met: search every extreme before "impossible"
+            reach(j, -1.0)
     # maxima first: they set the depth a minimum needs
     for sense in (1.0, -1.0):
         for j in range(motion.n):
-            reach_joint(robot, motion, T_n_h, safeguards, dt_s, j, sense, starts, ranges, **kw)
+            if not (ranges.hi_searched if sense > 0 else ranges.lo_searched)[j]:
+                reach(j, sense)
     return ranges
+
+
+def _lazy_bound(ranges: JointRanges, T_n, reach) -> None:
+    """Maximise the lowest joint until the lowest is one already maximised."""
+    while True:
+        j = int(np.argmin(ranges.hi / T_n))  # -inf (nothing feasible met) first
+        if ranges.hi_searched[j]:
+            return
+        reach(j, 1.0)

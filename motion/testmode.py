@@ -282,7 +282,7 @@ def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
 def add_ranges(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
                d: Design, seed: int = 0, ranges: JointRanges | None = None,
                minima: bool = True, perturbed: int = PERTURBED_STARTS,
-               maxiter: int = MAXITER) -> bool:
+               maxiter: int = MAXITER, lazy: bool = False) -> bool:
     """The joints' reachable ranges of a design found without them (the design search's best
     cycle times; ``ranges`` if they were computed elsewhere, e.g. one task per joint), and
     ``shortest`` tried again by max-min from the motions that maximise each joint (the routes
@@ -290,7 +290,7 @@ def add_ranges(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards
     modes = range_starts(motion, d)[1:]
     d.ranges = ranges if ranges is not None else reachable(
         robot, motion, T_n_h, safeguards, dt_s, range_starts(motion, d), seed=seed,
-        minima=minima, perturbed=perturbed)
+        minima=minima, perturbed=perturbed, lazy=lazy)
     for c in d.cases.values():
         if c.feasible:
             d.ranges.add(c.x, c.verification.af)

@@ -396,3 +396,20 @@ def test_gearbox_average_limits_hold_at_1ms(planar, which):
     assert got[0] <= lim[0] * (1 + TOL), got[0] / lim[0]
     assert got[0] >= 0.99 * lim[0]  # binding
     assert _cv(T_n / np.asarray(c.verification.af)) <= TOL
+
+
+def test_lazy_ranges_search_the_minima_only_until_the_ranges_overlap(paper, shortest2):
+    """``lazy`` (auto m): the overlap of the motions met decides "not found" without the
+    minima (from an equal-life mode none is searched); where they do not overlap -- a joint
+    that needs a million times the others' hours cannot meet them -- every extreme is
+    searched before the ranges may say "impossible"."""
+    _, robot, _, _ = paper
+    motion, c = _motion(paper, 2.0), shortest2.cases["shortest"]
+    T_n = np.asarray(c.T_n_h, float)
+    guards = Safeguards(np.ones(6))
+    R0 = reachable(robot, motion, T_n, guards, DT, [c.x], lazy=True)
+    assert R0.overlap(T_n)[0] and not any(R0.lo_searched)
+    T_far = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1e6])
+    R = reachable(robot, motion, T_far, guards, DT, [c.x], lazy=True, perturbed=0)
+    assert not R.overlap(T_far)[0]
+    assert all(R.lo_searched) and all(R.hi_searched)
