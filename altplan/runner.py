@@ -39,6 +39,7 @@ from . import search
 from .errors import RunError
 from .bundle import Bundle, bundle_of, materialise
 from .execute import Stopped, stop_signals, workers
+from .lock import OutdirLock
 from .resume import Partial
 from .schema import AUTO
 from .search import Point
@@ -358,7 +359,7 @@ def run_study(study_path, outdir, *, objective=None, cycle_times=None, jobs=None
     outdir.parent.mkdir(parents=True, exist_ok=True)
     manifest = _manifest(study, study_path, objectives, times, ranges)
     stage = partial = None
-    with stop_signals():
+    with OutdirLock(outdir), stop_signals():
         try:
             partial = Partial(outdir, manifest, resume)
             stage = Path(tempfile.mkdtemp(prefix=f".{outdir.name}.", dir=outdir.parent))
