@@ -155,6 +155,10 @@ def _merge(data: dict, study_path: Path) -> tuple[dict, Path | None, dict | None
     unknown = [str(n) for n in by_name if n not in own]
     missing = [n for n in own if n not in by_name]
     twice = sorted({str(n) for n in names if names.count(n) > 1})
+    both = [str(n) for n in by_name if n in locked]
+    if both:
+        raise StudyError(f"joints: {', '.join(both)} is locked in robot.locked_joints and listed "
+                         "here; remove one of the two")
     if unknown or missing or twice:
         what = (f"{', '.join(unknown)} not in {shown}" if unknown else
                 f"{', '.join(twice)} listed more than once" if twice else

@@ -109,14 +109,21 @@ def geometry_of(study, urdf_text: str | None, urdf_path: Path | None,
 
 
 def check_poses_clear(geometry: Geometry, joint_names, q_start_rad, q_end_rad) -> None:
-    """The fixed start and end poses must keep the clearance: no motion can fix them."""
+    """The fixed start and end poses must keep the clearance: no motion can fix them. Every
+    pair too close, in both poses, is named at once (one run finds them all)."""
     scene = scene_of(geometry, tuple(joint_names))
     need = geometry.workcell.clearance_m
+    bad = []
     for what, q in (("start_deg", q_start_rad), ("end_deg", q_end_rad)):
         d = scene.distances(np.asarray(q, float)[:, None])[:, 0]
-        k = int(np.argmin(d)) if d.size else -1
-        if k >= 0 and d[k] < need:
-            raise WorkcellError(
-                f"joints[].{what}: the {what[:-4]} pose leaves {1000 * d[k]:.1f} mm between "
-                f"{scene.names[k]} (workcell.clearance_m {1000 * need:.0f} mm); change the pose, "
-                "or add the pair to workcell.ignore_pairs if they touch by design")
+        close = [k for k in np.argsort(d) if d[k] < need]
+        if close:
+            pairs = ", ".join(f"{scene.names[k]} {1000 * d[k]:.1f} mm" for k in close)
+            bad.append((what, f"the {what[:-4]} pose has {len(close)} pair"
+                        f"{'s' if len(close) > 1 else ''} closer than workcell.clearance_m "
+                        f"({1000 * need:.0f} mm): {pairs}"))
+    if bad:
+        raise WorkcellError(
+            f"joints[].{bad[0][0]}: " + "; ".join(text for _, text in bad)
+            + "; change the pose, or, for links that touch by design, disable the pair in "
+            "robot.srdf (or list it in workcell.ignore_pairs)")

@@ -117,6 +117,10 @@ def test_start_pose_in_collision_is_refused(tmp_path, capsys):
     d["workcell"]["floor_z_m"] = 0.5  # the floor now cuts through the start pose
     line = _bad(tmp_path, capsys, d)
     assert line.startswith("joints[].start_deg:") and "floor" in line
+    # every pair too close, in both poses, at once; and the usual fix for links touching
+    n_start = int(line.split("the start pose has ")[1].split()[0])
+    assert n_start >= 2 and line.count(" / floor ") >= n_start
+    assert "end pose has" in line and "robot.srdf" in line
 
 
 def test_workcell_on_the_screw_table_is_refused(tmp_path, capsys):

@@ -299,3 +299,14 @@ def test_cli_subprocess_bad_urdf_has_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert proc.stderr.count("\n") == 1 and proc.stderr.startswith(PREFIX + "robot.urdf: ")
+
+
+def test_a_joint_locked_by_the_robot_file_and_listed_says_so(tmp_path, capsys):
+    """The Panda's robot file locks the fingers; a study that lists one is told exactly that,
+    not that the joint is missing from the robot file."""
+    data = yaml.safe_load((ROOT / "studies" / "panda_payload.yaml").read_text())
+    data["robot"]["file"] = str(ROOT / "robots" / "panda.yaml")
+    data["joints"].append({"name": "panda_finger_joint1", "start_deg": 0, "end_deg": 0})
+    msg = _assert_one_line_error(*_evaluate(_write(tmp_path, data), capsys))
+    assert msg.startswith("joints: panda_finger_joint1 is locked in robot.locked_joints and "
+                          "listed here"), msg
