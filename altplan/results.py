@@ -127,6 +127,21 @@ def sample_size_within(case: dict, study, days: float) -> int | None:
     return int(np.max(n))
 
 
+def found_level(design: Design, objectives, study) -> float | None:
+    """The largest common level of equal life (1 / longest T_accel at 1 ms, 1/h) among the
+    design's objectives that are ``found``; None if none is. The same figure as the cases'
+    records give, without building them (the driver compares cycle times by it)."""
+    names = [j.name for j in study.joints]
+    levels = []
+    for name in objectives:
+        c = design.cases[name]
+        if _status(c, design.ranges, names, bool(study.workcell.boxes))[0] == FOUND:
+            plan = tp.test_plan(c.T_n_h, np.asarray(c.verification.af), c.t_f_s,
+                                study.reliability.duty_h_per_day)
+            levels.append(1.0 / max(plan.T_accel_h))
+    return max(levels, default=None)
+
+
 def case_record(name: str, design: Design, study, csv: str, csv0: str, point=None) -> dict:
     """One case of results.json (docs/results.md); ``point`` gives its m and start."""
     c = design.cases[name]

@@ -24,7 +24,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from altplan.runner import _safeguards, _worker, zero_failure_hours  # noqa: E402
+from altplan.tasks import design_case, safeguards, zero_failure_hours  # noqa: E402
 from altplan.study import build_robot, load_study, poses_rad  # noqa: E402
 from motion.drake_model import DrakeInverseDynamics  # noqa: E402
 from motion.load import LoadEval, LoadModel  # noqa: E402
@@ -78,7 +78,7 @@ def _sweep(objective: str, times, jobs: int, control_points: int | None = None):
     t0 = time.perf_counter()
     order = sorted(times, reverse=True)  # longest first, as altplan run does
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        results = list(pool.map(_worker, [STUDY] * len(order), order,
+        results = list(pool.map(design_case, [STUDY] * len(order), order,
                                 [[objective]] * len(order), [control_points] * len(order)))
     wall = time.perf_counter() - t0
     return wall, sorted((r.cases[objective] for r in results), key=lambda c: c.t_f_s)
@@ -106,7 +106,7 @@ def _baseline(t_f_s: float) -> list[str]:
     robot = build_robot(study, STUDY)
     q0, qf = poses_rad(study)
     motion = SplineMotion(q0, qf, t_f_s, study.motion.control_points)
-    T_n, guards, dt = zero_failure_hours(study), _safeguards(study), study.motion.dt_s
+    T_n, guards, dt = zero_failure_hours(study), safeguards(study), study.motion.dt_s
     lines = []
     x_eq = None
     for cls in (Equalize, Shortest):

@@ -44,11 +44,11 @@ def _run(study: str, out: Path, jobs: int, a) -> tuple[float, list]:
 
 
 def _split(study: str, t_f_s: float) -> None:
-    from altplan.runner import _worker
+    from altplan.tasks import design_case
 
     prof = cProfile.Profile()
     t0 = time.perf_counter()
-    prof.runcall(_worker, study, t_f_s, ["equalize", "shortest"])
+    prof.runcall(design_case, study, t_f_s, ["equalize", "shortest"])
     total = time.perf_counter() - t0
     st = pstats.Stats(prof)
     dyn = sum(v[3] for k, v in st.stats.items()

@@ -23,7 +23,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from altplan.runner import _safeguards, zero_failure_hours  # noqa: E402
+from altplan.tasks import safeguards, zero_failure_hours  # noqa: E402
 from altplan.study import build_robot, load_study, poses_rad  # noqa: E402
 from motion.drake_solvers import solve_drake  # noqa: E402
 from motion.load import LoadModel  # noqa: E402
@@ -55,7 +55,7 @@ def main() -> None:
         robot = build_robot(study)
         q0, qf = poses_rad(study)
         motion = SplineMotion(q0, qf, args.t_f, study.motion.control_points)
-        T_n, guards, dt = zero_failure_hours(study), _safeguards(study), study.motion.dt_s
+        T_n, guards, dt = zero_failure_hours(study), safeguards(study), study.motion.dt_s
         load = LoadModel(robot, motion, dt)
         check = dict(torque_margin=guards.torque_margin,
                      torque_rate_max_Nm_s=guards.torque_rate_max_Nm_s, drake=False)

@@ -309,7 +309,7 @@ def test_torque_margin_respected_at_1ms_paper_equalize(paper):
 
 def test_torque_margin_respected_at_1ms_planar2_shortest(planar):
     """Hard windowed torque limit (Shortest) with margin 0.9 on the 2-link arm, t_f = 2 s."""
-    from altplan.runner import zero_failure_hours
+    from altplan.tasks import zero_failure_hours
 
     study, robot, _, _ = planar
     motion = _motion(planar, 2.0)
@@ -325,7 +325,7 @@ def test_torque_margin_respected_at_1ms_planar2_shortest(planar):
 
 def test_torque_rate_bound_respected_at_1ms_planar2(planar):
     """A finite torque_rate_max (70 % of the unconstrained solution's rate) holds at 1 ms."""
-    from altplan.runner import zero_failure_hours
+    from altplan.tasks import zero_failure_hours
 
     study, robot, _, _ = planar
     motion = _motion(planar, 1.0)
@@ -376,7 +376,7 @@ def test_gearbox_average_limits_hold_at_1ms(planar, which):
     shortest equal-life motion uses binds, and holds at 1 ms (Drake torques, independent
     Eqs. 8-9). (The shoulder must average 17.5 rpm to get there in 1 s; the free shortest
     motion averages 28.9 rpm, so 85 % of it is reachable.)"""
-    from altplan.runner import zero_failure_hours
+    from altplan.tasks import zero_failure_hours
 
     study, robot, _, _ = planar
     motion = _motion(planar, 1.0)

@@ -1,0 +1,168 @@
+"""What a worker does for a run: one case's design, its later passes, one joint's extreme for a
+bound, and the case's 1 ms CSVs as bytes. Every task rebuilds its study, robot and motion from
+the files the task carries (:mod:`altplan.bundle`), so a task runs the same on any worker.
+"""
+
+from __future__ import annotations
+
+import copy
+import io
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import reliability.testplan as tp
+from motion.control_points import AUTO_CONTROL_POINTS, design_auto
+from motion.objective import Safeguards
+from motion.ranges import JointRanges, reach_joint, witnessed
+from motion.solver import sample_motion
+from motion.testmode import Design, add_ranges, design, improve_from, range_starts, seeded
+from motion.trajectory import SplineMotion
+
+from .bundle import Bundle, materialise
+from .schema import AUTO
+from .search import Point
+from .study import Study, build_robot, load_study, poses_rad
+
+
+@dataclass
+class TaskResult:
+    """What a task returns: the case's design (and whether a later pass changed it), or one
+    joint's ranges; and the 1 ms CSVs it made, by what they show (kept apart by the driver:
+    the partial folder keeps the result with ``files`` emptied)."""
+
+    design: Design | None = None
+    changed: bool = False
+    ranges: JointRanges | None = None
+    files: dict[str, bytes] = field(default_factory=dict)
+
+
+def zero_failure_hours(study: Study) -> np.ndarray:
+    """T_n per joint gearbox, Eq. (7); bad reliability inputs raise one-line errors."""
+    g = [j.gearbox for j in study.joints]
+    r = study.reliability
+    return np.atleast_1d(tp.zero_failure_test_time_h(
+        [x.life_h for x in g], [x.life_p for x in g], [x.weibull_beta for x in g],
+        r.confidence, r.samples,
+        fields={"life_h": "joints[{i}].gearbox.life_h", "p": "joints[{i}].gearbox.life_p",
+                "beta": "joints[{i}].gearbox.weibull_beta",
+                "confidence": "reliability.confidence", "n": "reliability.samples"}))
+
+
+def safeguards(study: Study) -> Safeguards:
+    rate = study.per_joint("torque_rate_max_Nm_s")
+    return Safeguards(study.per_joint("torque_margin"), None if np.all(np.isinf(rate)) else rate)
+
+
+def _case(study_path: str, t_f_s: float, control_points: int | None = None, start: int = 0):
+    """Study, robot and spline motion of one case, rebuilt in a worker process."""
+    study = load_study(study_path)
+    q0, qf = poses_rad(study)
+    robot = build_robot(study)
+    m = control_points if control_points is not None else study.motion.control_points_list()[0]
+    motion = SplineMotion(q0, qf, t_f_s, AUTO_CONTROL_POINTS[0] if m == AUTO else m,
+                          study.motion.spline_order)
+    return study, robot, seeded(robot, motion, start)
+
+
+def _design(study, robot, motion, objectives: list[str], ranges: bool | None = None,
+            auto: bool = False) -> Design:
+    """One case's design; ``auto``: the tool chooses m (:func:`design_auto`)."""
+    if auto:
+        return design_auto(robot, motion, objectives, zero_failure_hours(study),
+                           safeguards(study), study.motion.dt_s, ranges=ranges)[0]
+    return design(robot, motion, objectives, zero_failure_hours(study), safeguards(study),
+                  study.motion.dt_s, ranges=ranges)
+
+
+def _kept(motion: SplineMotion, d: Design) -> SplineMotion:
+    """The motion of design ``d``: the case's, or the m the tool chose for it."""
+    return motion.with_control_points(d.m) if d.m else motion
+
+
+def design_case(study_path: str, t_f_s: float, objectives: list[str],
+            control_points: int | None = None, ranges: bool = False) -> Design:
+    """One cycle time's design from a study file (the benchmarks' entry point)."""
+    study, robot, motion = _case(study_path, t_f_s, control_points)
+    auto = (control_points or study.motion.control_points_list()[0]) == AUTO
+    return _design(study, robot, motion, objectives, True if ranges else None, auto)
+
+
+def design_task(bundle: Bundle, p: Point, objectives: list[str], ranges: bool | None, starts=()):
+    """One case's design on any worker: the study is loaded from the task's own files; then
+    ``shortest`` is tried from ``starts`` too (a searched cycle time: its neighbours' optima).
+    Returns the design and its 1 ms CSVs as bytes (formatted here, in parallel, so that the
+    driver takes no CPU from the workers, which may also be remote)."""
+    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    d = _design(study, robot, motion, objectives, ranges, p.m == AUTO)
+    kept = _kept(motion, d)
+    if starts:
+        improve_from(robot, kept, zero_failure_hours(study), safeguards(study),
+                     study.motion.dt_s, d, [(name, _as(kept, x)) for name, x in starts])
+    files = csv_files(robot, kept, d, objectives)
+    files["initial"] = csv_bytes(robot, motion, motion.initial_x())  # the case's first m
+    return TaskResult(d, files=files)
+
+
+def neighbour_task(bundle: Bundle, p: Point, d: Design, starts: list):
+    """A later pass of one case: ``shortest`` from the neighbouring cycle times' optima."""
+    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    motion = _kept(motion, d)
+    starts = [(name, _as(motion, x)) for name, x in starts]
+    changed = improve_from(robot, motion, zero_failure_hours(study), safeguards(study),
+                           study.motion.dt_s, d, starts)
+    return TaskResult(d, changed=changed, files=csv_files(robot, motion, d, ("shortest",))
+                      if changed else {})
+
+
+def reach_task(bundle: Bundle, p: Point, d: Design, j: int, sense: float, base):
+    """One joint's maximum or minimum for the bound of a searched series' best case, from the
+    design's modes; ``base``: the ranges so far (None: the maxima, which go first)."""
+    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    motion = _kept(motion, d)
+    starts = range_starts(motion, d)
+    ranges = copy.deepcopy(base) if base is not None else witnessed(
+        robot, motion, safeguards(study), starts)
+    reach_joint(robot, motion, zero_failure_hours(study), safeguards(study), study.motion.dt_s,
+                j, sense, starts, ranges, af_initial=d.cases[next(iter(d.cases))].af_initial)
+    return TaskResult(ranges=ranges)
+
+
+def bound_task(bundle: Bundle, p: Point, d: Design, ranges):
+    """The joints' ranges (the bound) of a searched series' best case, and max-min routes
+    from the motions that maximise each joint (:func:`motion.testmode.add_ranges`)."""
+    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    motion = _kept(motion, d)
+    changed = add_ranges(robot, motion, zero_failure_hours(study), safeguards(study),
+                         study.motion.dt_s, d, ranges=ranges)
+    return TaskResult(d, changed=changed, files=csv_files(robot, motion, d, ("shortest",))
+                      if changed else {})
+
+
+def _as(motion: SplineMotion, x):
+    """Free control points ``x`` of another case (e.g. a neighbouring cycle time) as a start
+    of ``motion``: as they are when the m is the same, else carried over (an auto-m series'
+    cases may have chosen different m)."""
+    x = np.asarray(x, float)
+    if x.size == motion.n * motion.n_free:
+        return x
+    return motion.carry(motion.with_control_points(x.size // motion.n + 4), x)
+
+
+def csv_files(robot, motion: SplineMotion, d: Design, names) -> dict[str, bytes]:
+    """``{what: CSV bytes}``; the driver names the files (:class:`Names`)."""
+    return {name: csv_bytes(robot, motion, motion.initial_x() if name == "initial"
+                             else d.cases[name].x) for name in names}
+
+
+def csv_bytes(robot, motion: SplineMotion, x) -> bytes:
+    s, tau = sample_motion(robot, motion, x, 1e-3)
+    n = robot.dof
+    header = ",".join(["t_s"] + [f"q{i}_rad" for i in range(1, n + 1)]
+                      + [f"qd{i}_rad_s" for i in range(1, n + 1)]
+                      + [f"qdd{i}_rad_s2" for i in range(1, n + 1)]
+                      + [f"tau{i}_Nm" for i in range(1, n + 1)])
+    data = np.column_stack([s.t_s, s.q_rad.T, s.qd_rad_s.T, s.qdd_rad_s2.T, tau.T])
+    buf = io.BytesIO()
+    np.savetxt(buf, data, delimiter=",", header=header, comments="", fmt="%.10g")
+    return buf.getvalue()
