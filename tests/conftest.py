@@ -40,7 +40,9 @@ def inline_study(path) -> dict:
 # Shipped runs started in the background when the session's tests are known: the keep-out study
 # has one cycle time, so its run uses one core for ~110 s; started at collection it overlaps the
 # single-process tests instead of leaving the second core idle.
-BACKGROUND = {"ur5_keepout.yaml": ("2", lambda item: "keep" in item.nodeid)}
+# The tests that read it carry the marker ``keepout`` (not a name: any test may say "keep").
+BACKGROUND = {"ur5_keepout.yaml": ("2", lambda item: item.get_closest_marker("keepout")
+                                   is not None)}
 _started: dict = {}
 
 

@@ -184,7 +184,8 @@ def _pose(b):
     return T
 
 
-@pytest.mark.parametrize("study", ["ur5_payload.yaml", "panda_payload.yaml", "ur5_keepout.yaml"])
+@pytest.mark.parametrize("study", ["ur5_payload.yaml", "panda_payload.yaml", pytest.param(
+    "ur5_keepout.yaml", marks=pytest.mark.keepout)])
 def test_found_motions_keep_the_clearance(study, shipped_run):
     out = shipped_run(study)
     doc = json.loads((out / "results.json").read_text())
@@ -196,6 +197,7 @@ def test_found_motions_keep_the_clearance(study, shipped_run):
     assert 'id="clearance-case-0"' in html and "Pairs checked" in html
 
 
+@pytest.mark.keepout
 def test_the_keep_out_box_is_avoided(shipped_run):
     """The fixture of ur5_keepout.yaml stands across the path from the start to the end pose:
     the uniform motion and ur5_payload's motions (no box) cross it, the keep-out study's

@@ -382,3 +382,15 @@ def test_no_recommendation_says_so_in_red_via_cli(fixture_dir, tmp_path, capsys)
     (d / "results.json").unlink()
     assert report.main([str(d)]) == 1
     assert "results.json: not found" in capsys.readouterr().err
+
+
+def test_figure_5_1_caption_counts_what_it_plots(rendered):
+    """The convergence figure plots the kept route's history; its caption gives that count,
+    and the case's total over every route separately (they differ whenever several routes or
+    rounds ran)."""
+    res = rendered["res"]
+    rec = res["cases"][res["recommended"]["index"]]
+    n = len(rec["history"]["objective"])
+    cap = _norm(re.search(r"<b>Figure 5.1</b>(.*?)</figcaption>", rendered["html"], re.S)[1])
+    assert f"): {n} iterates," in cap, cap
+    assert f"took {rec['iterations']} iterations" in cap, cap

@@ -87,6 +87,10 @@ def _case_view(i: int, c: dict, rec: int | None, joints: list[dict], variant: st
         "message": c.get("message") or "", "violations": list(c["violations"] or []),
         "active_limits": list(c["active_limits"] or []),
         "iterations": fmt_g(c.get("iterations")), "nfev": fmt_g(c.get("nfev")),
+        # the history plotted is the kept route's (its solve and correction rounds); the
+        # iteration count is every route's and round's together
+        "history_points": len((c.get("history") or {}).get("objective") or []),
+        "route_choice": c.get("route_choice") or "",
         "wall_s": fmt_fixed(c.get("wall_s"), 1),
         "af_initial": [fmt_sci(x) for x in c["af_initial"]],
         "af_optimal": [fmt_sci(x) for x in c["af_optimal"]],
