@@ -23,15 +23,23 @@ class Bundle:
     digest: str  # sha256 over paths and contents
 
 
-def bundle_of(study, study_path) -> Bundle:
+def input_files(study, study_path) -> dict[str, list[Path]]:
+    """Every input file of a study by what it is: study, robot file, URDF, SRDF, meshes (the
+    collision meshes its URDF names, relative to it); only files that exist."""
     o = study.origin
-    paths = [Path(study_path), o.robot_path, o.urdf_path, o.srdf_path]
-    text = o.urdf_text or ""
-    if o.urdf_path is not None:  # collision meshes, relative to the URDF
-        for name in re.findall(r'<mesh[^>]*filename="([^"]+)"', text):
+    meshes = []
+    if o.urdf_path is not None:
+        for name in re.findall(r'<mesh[^>]*filename="([^"]+)"', o.urdf_text or ""):
             p = Path(name)
-            paths.append(p if p.is_absolute() else o.urdf_path.parent / p)
-    paths = sorted({Path(p).resolve() for p in paths if p is not None and Path(p).is_file()})
+            meshes.append(p if p.is_absolute() else o.urdf_path.parent / p)
+    roles = {"study": [Path(study_path)], "robot file": [o.robot_path], "URDF": [o.urdf_path],
+             "SRDF": [o.srdf_path], "meshes": meshes}
+    return {k: sorted({Path(p).resolve() for p in v if p is not None and Path(p).is_file()})
+            for k, v in roles.items()}
+
+
+def bundle_of(study, study_path) -> Bundle:
+    paths = sorted({p for v in input_files(study, study_path).values() for p in v})
     root = Path(os.path.commonpath([str(p.parent) for p in paths]))
     files = {str(p.relative_to(root)): p.read_bytes() for p in paths}
     h = hashlib.sha256()

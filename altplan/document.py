@@ -3,6 +3,7 @@ model used them, the work cell, the sample-size trade-off (docs/results.md)."""
 
 from __future__ import annotations
 
+import hashlib
 import os
 import platform
 import subprocess
@@ -17,6 +18,7 @@ from motion.collision import robot_scene
 from . import __version__
 from . import results as res
 from . import search
+from .bundle import input_files
 from .study import Study, robot_file, sha256
 
 
@@ -147,13 +149,14 @@ def build(study: Study, study_path: str, robot, objectives: list[str], cases: li
     doc = {"study": study.name, "description": study.description,
            "provenance": {"altplan_version": __version__, "git_commit": git_commit(),
                           "study_file": study_path, "study_sha256": sha256(study_path),
-                          "robot_file": str(robot_file(study)),
+                          "robot_file": _rel(robot_file(study), study_path),
                           "robot_sha256": sha256(robot_file(study)),
                           # the robot file (gearboxes, limits) when the model is a URDF
                           "robot_yaml_file": None if study.origin.robot_path is None
-                          else str(study.origin.robot_path),
+                          else _rel(study.origin.robot_path, study_path),
                           "robot_yaml_sha256": None if study.origin.robot_path is None
                           else sha256(study.origin.robot_path),
+                          "input_files": input_file_list(study, study_path),
                           "versions": versions(),
                           "run_date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
                           "wall_s": None, "jobs": jobs, "host_cores": os.cpu_count()},
@@ -168,3 +171,26 @@ def build(study: Study, study_path: str, robot, objectives: list[str], cases: li
            "sample_size_tradeoff": [] if best is None else tradeoff(study, cases[best]),
            "cases": cases}
     return doc
+
+
+def _rel(path, study_path) -> str:
+    """``path`` relative to the study's folder (as the study names its files)."""
+    return os.path.relpath(Path(path).resolve(), Path(study_path).resolve().parent)
+
+
+def input_file_list(study: Study, study_path: str) -> list[dict]:
+    """Every input file, relative to the study's folder, with its SHA-256; the collision
+    meshes as one entry (their folder, count and one hash over names and bytes)."""
+    out = []
+    for role, paths in input_files(study, study_path).items():
+        if role != "meshes":
+            out += [{"role": role, "path": _rel(p, study_path), "sha256": sha256(p)}
+                    for p in paths]
+        elif paths:
+            root = Path(os.path.commonpath([str(p.parent) for p in paths]))
+            h = hashlib.sha256()
+            for p in paths:
+                h.update(str(p.relative_to(root)).encode() + b"\0" + p.read_bytes())
+            out.append({"role": f"meshes ({len(paths)} files)", "path": _rel(root, study_path),
+                        "sha256": h.hexdigest()})
+    return out

@@ -78,7 +78,7 @@ TOP_KEYS = {"study", "description", "provenance", "inputs", "recommended",
             "sample_size_tradeoff", "cases"}
 PROVENANCE_KEYS = {"altplan_version", "git_commit", "study_file", "study_sha256", "robot_file",
                    "robot_sha256", "versions", "run_date", "wall_s", "jobs", "host_cores",
-                   "robot_yaml_file", "robot_yaml_sha256"}
+                   "robot_yaml_file", "robot_yaml_sha256", "input_files"}
 JOINT_KEYS = {"name", "q_min_deg", "q_max_deg", "qd_max_rpm", "tau_max_Nm", "tau_rate_Nm",
               "speed_rate_rpm", "alpha", "gearbox", "life_h", "life_p", "weibull_beta",
               "torque_margin", "torque_rate_max_Nm_s", "start_deg", "end_deg", "limit_sources",
@@ -133,7 +133,10 @@ def test_results_json_schema(both):
     assert {"python", "drake", "scipy", "numpy"} <= set(prov["versions"])
     assert prov["study_file"] == STUDY_REL
     assert prov["study_sha256"] == sha256(STUDY)
-    assert Path(prov["robot_file"]).resolve() == URDF
+    assert (STUDY.parent / prov["robot_file"]).resolve() == URDF  # relative to the study
+    files = {f["role"]: f for f in prov["input_files"]}
+    assert files["study"]["sha256"] == sha256(STUDY) and files["URDF"]["sha256"] == sha256(URDF)
+    assert not any(Path(f["path"]).is_absolute() for f in prov["input_files"])
     assert prov["robot_sha256"] == sha256(URDF)
     assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d.*", prov["run_date"])
     assert prov["wall_s"] > 0 and prov["jobs"] >= 1 and prov["host_cores"] >= 1

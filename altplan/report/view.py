@@ -386,12 +386,20 @@ def _provenance_view(res: dict) -> list[tuple[str, str]]:
     rows = [
         ("altplan version", str(p.get("altplan_version") or DASH)),
         ("Git commit", str(p.get("git_commit") or "not recorded")),
-        ("Study file", str(p.get("study_file") or DASH)),
-        ("Study file SHA-256", str(p.get("study_sha256") or DASH)),
-        ("Robot file", str(p.get("robot_file") or DASH)),
-        ("Robot file SHA-256", str(p.get("robot_sha256") or DASH)),
-        ("results.json SHA-256", res["_sha256"]),
     ]
+    files = p.get("input_files")
+    if files:  # relative to the study's folder
+        rows += [(f"{f['role'][:1].upper()}{f['role'][1:]}: {f['path']} (SHA-256)", f["sha256"])
+                 for f in files]
+    else:  # results.json before input_files
+        rows += [("Study file", str(p.get("study_file") or DASH)),
+                 ("Study file SHA-256", str(p.get("study_sha256") or DASH)),
+                 ("Robot file", str(p.get("robot_file") or DASH)),
+                 ("Robot file SHA-256", str(p.get("robot_sha256") or DASH))]
+    rows.append(("results.json SHA-256", res["_sha256"]))
+    reused = p.get("solves_reused")
+    rows.append(("Resumed", "no: every solve ran in this run" if not reused else
+                 f"yes: {reused} solves of a stopped run re-used (altplan run --resume)"))
     nice = {"python": "Python", "drake": "Drake", "scipy": "SciPy", "numpy": "NumPy"}
     for k, val in (p.get("versions") or {}).items():
         rows.append((f"{nice.get(str(k), str(k))} version", str(val)))
