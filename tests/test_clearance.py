@@ -184,6 +184,7 @@ def _pose(b):
     return T
 
 
+@pytest.mark.slow  # the shipped runs, both objectives at two cycle times: minutes each
 @pytest.mark.parametrize("study", ["ur5_payload.yaml", "panda_payload.yaml", pytest.param(
     "ur5_keepout.yaml", marks=pytest.mark.keepout)])
 def test_found_motions_keep_the_clearance(study, shipped_run):
@@ -197,6 +198,7 @@ def test_found_motions_keep_the_clearance(study, shipped_run):
     assert 'id="clearance-case-0"' in html and "Pairs checked" in html
 
 
+@pytest.mark.slow
 @pytest.mark.keepout
 def test_the_keep_out_box_is_avoided(shipped_run):
     """The fixture of ur5_keepout.yaml stands across the path from the start to the end pose:
@@ -235,3 +237,16 @@ def test_a_clearance_violation_is_reported(tmp_path):
     v = verify(robot, motion, x.ravel(), torque_margin=np.ones(robot.dof), drake=False)
     assert v.min_clearance_m < 0 and "floor" in v.clearance_pair
     assert any(s.startswith("clearance ") and "floor" in s for s in v.violations)
+
+
+def test_ur5_equalize_at_one_cycle_time_keeps_the_clearance(tmp_path):
+    """The fast suite's vendor case: the UR5 with its payload on the floor, equalize at 2 s,
+    found and checked by the independent clearance pass (the shipped runs, both objectives at
+    two cycle times, are the slow suite's)."""
+    out = tmp_path / "out"
+    study = ROOT / "studies" / "ur5_payload.yaml"
+    assert main(["run", str(study), "-o", str(out), "--no-pdf", "--jobs", "1", "--objective",
+                 "equalize", "--cycle-times", "2"]) == 0
+    doc = json.loads((out / "results.json").read_text())
+    assert [c["equal_life"] for c in doc["cases"]] == ["found"]
+    check_independently(out, study)

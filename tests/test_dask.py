@@ -62,6 +62,7 @@ def _run(study, out, *extra):
     return json.loads((out / "results.json").read_text())
 
 
+@pytest.mark.slow  # a real scheduler and two workers
 @pytest.mark.parametrize("study, times", [("yoo2020.yaml", "2,3"), ("ur5_payload.yaml", "2")])
 def test_a_dask_cluster_gives_the_local_numbers(study, times, cluster, tmp_path):
     local = _run(study, tmp_path / "local", "--cycle-times", times, "--jobs", "1")
@@ -81,3 +82,23 @@ def test_an_unreachable_scheduler_is_one_line(tmp_path):
                        cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert r.returncode == 3 and r.stderr.count("\n") == 1 and "--scheduler" in r.stderr, r.stderr
     assert not (tmp_path / "o").exists() and not list(tmp_path.glob(".o*"))
+
+
+def test_scheduler_local_gives_the_local_numbers_on_the_two_link_arm(tmp_path):
+    """The fast suite's Dask case: ``--scheduler local`` (an embedded LocalCluster) on the
+    two-link arm gives the numbers and CSVs of the process pool, byte for byte."""
+    study = ROOT / "tests" / "studies" / "planar2.yaml"
+
+    def run(out, *extra):
+        r = subprocess.run([sys.executable, "-m", "altplan.cli", "run", str(study), "-o",
+                            str(out), "--no-pdf", "--jobs", "2", *extra], cwd=ROOT,
+                           capture_output=True, text=True, env={**os.environ,
+                                                                "PYTHONWARNINGS": "ignore"})
+        assert r.returncode == 0, r.stderr
+        return json.loads((out / "results.json").read_text())
+
+    local, dask = run(tmp_path / "local"), run(tmp_path / "dask", "--scheduler", "local")
+    for a, b in zip(local["cases"], dask["cases"]):
+        assert a["af_optimal"] == b["af_optimal"] and a["equal_life"] == b["equal_life"]
+    for f in sorted((tmp_path / "local" / "trajectories").iterdir()):
+        assert f.read_bytes() == (tmp_path / "dask" / "trajectories" / f.name).read_bytes()

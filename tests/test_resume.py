@@ -9,6 +9,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = ROOT / "studies" / "yoo2020.yaml"
 ARGS = ["--objective", "shortest", "--cycle-times", "2,3", "--no-pdf"]
@@ -45,6 +47,7 @@ def _numbers(out: Path) -> list:
              c["equal_life"]) for c in doc["cases"]]
 
 
+@pytest.mark.slow  # the paper robot's shortest at two cycle times, run three times
 def test_sigterm_stops_every_worker_and_resume_completes(tmp_path):
     out = tmp_path / "out"
     run = _altplan("run", str(STUDY), "-o", str(out), *ARGS, "--jobs", "1")

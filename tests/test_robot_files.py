@@ -338,7 +338,8 @@ def test_shipped_files_validate_against_their_schema():
 
 @pytest.mark.parametrize("study, cites", [
     ("yoo2020_catalogue.yaml", ["Nabtesco RV-E series catalogue", "CSF-17-50 product page"]),
-    ("ur5_payload.yaml", ["Harmonic Drive CSF catalogue, size 25"]),
+    pytest.param("ur5_payload.yaml", ["Harmonic Drive CSF catalogue, size 25"],
+                 marks=pytest.mark.slow),
 ])
 def test_vendor_and_catalogue_studies_run(study, cites, tmp_path, shipped_run):
     """Both objectives at t_f = 2 s (the UR5: 2 and 4 s): converged, feasible at 1 ms, the
@@ -397,6 +398,7 @@ def test_status_is_impossible_when_the_ranges_do_not_overlap(tmp_path):
     assert "IMPOSSIBLE" in (out / "report.html").read_text()
 
 
+@pytest.mark.slow  # every shipped study at two cycle times, both objectives
 @pytest.mark.parametrize("study", ["yoo2020.yaml", "yoo2020_f2.yaml", "ur5_payload.yaml",
                                    "panda_payload.yaml"])
 def test_every_shipped_robot_gets_an_answer(study, shipped_run):
