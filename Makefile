@@ -6,11 +6,11 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 
 install: $(STAMP)
 
+# setuptools warns on every editable install of a flat layout (BuildBackendWarning, a
+# UserWarning); nothing to act on, so it is kept out of the output
 $(STAMP): pyproject.toml
 	python3 -m venv .venv
 	$(PY) -m pip install -q --upgrade pip
-	# setuptools warns on every editable install of a flat layout (BuildBackendWarning, a
-	# UserWarning); nothing to act on, so it is kept out of the output
 	PYTHONWARNINGS=ignore::UserWarning $(PY) -m pip install -q -e '.[test]'
 	touch $(STAMP)
 
