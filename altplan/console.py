@@ -74,5 +74,4 @@ def finish(doc: dict, outdir, wall: float) -> list[dict]:
                       "parallel bring it inside" if doc["shortest_found"]["samples_within_limit"]
                       else "no sample size brings it inside"))
     print(f"altplan: {summary}; wrote {outdir}/ in {wall:.1f} s (run wall time)", file=sys.stderr)
-    print(f"altplan: {summary}; wrote {outdir}/ in {wall:.1f} s (run wall time)", file=sys.stderr)
     return bad

@@ -28,9 +28,8 @@ from dataclasses import dataclass, replace
 from .objective import Equalize, Safeguards, Shortest
 from .ranges import PERTURBED_STARTS
 from .ranges import _check as ranges_check
-from .solver import drake_checked, optimize, verify
-from .testmode import (MAXITER, Design, Route, _found, _level, _with_totals, add_ranges,
-                       design, improve_from)
+from .solver import MAXITER, drake_checked, optimize, verify
+from .testmode import Design, Route, _found, _level, _with_totals, add_ranges, design, improve_from
 from .trajectory import SplineMotion
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
@@ -92,7 +91,7 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
     best = best_motion = None
     for m in sequence:
         mo = motion.with_control_points(m)
-        cap = LOW_M_MAXITER if m < sequence[-1] else MAXITER
+        cap = _maxiter(m, sequence)
         if best is not None and _all_found(best):
             if m > CLIMB_MAX_M:
                 break
@@ -122,10 +121,15 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
         add_ranges(robot, best_motion, T_n_h, safeguards, dt_s, best, seed=seed,
                    minima=not _all_found(best),
                    perturbed=PERTURBED_STARTS if best_motion.m <= CLIMB_MAX_M else 0,
-                   maxiter=LOW_M_MAXITER if best_motion.m < sequence[-1] else MAXITER,
+                   maxiter=_maxiter(best_motion.m, sequence),
                    lazy=True)
     best.m, best.m_tried = best_motion.m, tried
     return best, best_motion, tried
+
+
+def _maxiter(m: int, sequence) -> int:
+    """A solve's iteration limit at ``m``: :data:`LOW_M_MAXITER` below the last m."""
+    return LOW_M_MAXITER if m < sequence[-1] else MAXITER
 
 
 def _gain(d: Design, prev: Design | None) -> float | None:
@@ -155,7 +159,8 @@ def _climb(robot, prev: Design, coarse: SplineMotion, fine: SplineMotion, T_n_h,
     cases = {}
     for name, c in prev.cases.items():
         x = fine.carry(coarse, c.x)
-        cases[name] = replace(c, x=x, verification=verify(robot, fine, x, **ranges_check(safeguards, fine.n)))
+        cases[name] = replace(c, x=x, verification=verify(robot, fine, x,
+                                                          **ranges_check(safeguards, fine.n)))
     routes = {k: list(v) for k, v in prev.routes.items()}
     chosen = dict(prev.chosen)
     sh = cases.get("shortest")

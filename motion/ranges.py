@@ -137,9 +137,7 @@ def reach_joint(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguard
     if sense < 0 and np.all(np.isfinite(ranges.hi)):
         stop = DEEP_ENOUGH * ranges.level_bound(T_n)[0] * T_n[j]
     own = perturbed_starts(robot, motion, perturbed, (seed, j, int(sense > 0)))
-    flags = ranges.hi_searched if sense > 0 else ranges.lo_searched
-    if len(flags) == n:
-        flags[j] = True
+    (ranges.hi_searched if sense > 0 else ranges.lo_searched)[j] = True
     for x0 in list(starts) + own:
         if sense < 0 and ranges.lo[j] < stop:
             break  # a minimum this deep decides nothing more: skip the other starts
@@ -164,9 +162,8 @@ def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
                 out.hi[j], out.hi_x[j] = r.hi[j], r.hi_x[j]
             if r.lo[j] < out.lo[j]:
                 out.lo[j], out.lo_x[j] = r.lo[j], r.lo_x[j]
-            for a, b in ((out.lo_searched, r.lo_searched), (out.hi_searched, r.hi_searched)):
-                if len(a) == len(b) == out.lo.size:
-                    a[j] = a[j] or b[j]
+            out.lo_searched[j] |= r.lo_searched[j]
+            out.hi_searched[j] |= r.hi_searched[j]
         out.solves += r.solves - base.solves
         out.iterations += r.iterations - base.iterations
         out.wall_s += r.wall_s - base.wall_s

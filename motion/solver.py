@@ -237,8 +237,11 @@ class CaseResult:
         return self.solve.converged and self.t_accel_cv <= CV_TARGET
 
 
+MAXITER = 500  # a solve's iteration limit unless its caller gives one
+
+
 def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, dt_s: float,
-             x0=None, maxiter: int = 500, max_rounds: int = 4, check_dt_s: float = 1e-3,
+             x0=None, maxiter: int = MAXITER, max_rounds: int = 4, check_dt_s: float = 1e-3,
              verify_drake: bool = True, af_initial=None) -> CaseResult:
     """Solve ``stages`` in turn (each warm-starts the next), verify at 1 ms, correct, repeat.
 

@@ -27,14 +27,13 @@ from .objective import Equalize, MaxMin, Safeguards, Shortest, Spread
 from .ranges import PERTURBED_STARTS, JointRanges, perturbed_starts, reachable
 from .robot import Robot
 from .load import LoadModel
-from .solver import CaseResult, drake_checked, optimize, solve, verify
+from .solver import MAXITER, CaseResult, drake_checked, optimize, solve, verify
 from .trajectory import SplineMotion
 
 FALLBACK_FRACTIONS = (0.8, 0.6)
 # Converged uniform starts took 9-63 iterations in every run measured; a stalling one is cut off
 # here and handed to the fallbacks, and only if those fail too is it resumed to the full limit.
 FIRST_TRY_MAXITER = 70
-MAXITER = 500  # each solve's iteration limit (motion.solver.optimize's default)
 SPREAD_STARTS = 2  # seeded starts of the least-squares route, besides the uniform motion
 MAXMIN_KEPT = 3  # max-min results (best first) that go on to the equal-life solve
 
@@ -106,7 +105,8 @@ def _spread_routes(robot, motion, T_n_h, safeguards, dt_s, polish, seed, kw, see
 
 def design_equalize(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
                     dt_s: float, af_initial=None, seed: int = 0,
-                    quick: bool = False, maxiter: int = MAXITER) -> tuple[CaseResult, list[Route]]:
+                    quick: bool = False,
+                    maxiter: int = MAXITER) -> tuple[CaseResult, list[Route]]:
     """Drake's check is left to :func:`design`, which runs it on the results it returns.
     ``quick``: the least-squares route from the start motion only, no auxiliary cycle times
     and no resumed solve (a lower m of an auto-m case, where a stall is answered by more
