@@ -6,8 +6,10 @@ The CLI and the report only print what this module decides (docs/results.md).
 * ``"found"``: converged, CV of the accelerated test times <= 0.05 % at 1 ms (half the paper's
   0.1 %), every limit holds at 1 ms.
 * ``"impossible"``: the reachable ranges found for ``a_i = AF_i / T_n,i`` do not overlap: no joint
-  got below a level that another could not reach, from several starts per joint. (The ranges are
-  local optima: a maximum the search missed could make a case possible.)
+  got below a level that another could not reach, from several starts per joint; or they
+  overlap one by one but not together: the narrowest band of all joints' levels found (auto m,
+  :func:`motion.ranges.closest`) stayed :data:`motion.ranges.APART` or more apart. (Both are
+  local optima: a motion the search missed could make a case possible.)
 * ``"not found"``: they overlap (or were not computed, or a joint found no feasible motion at
   all), and the solver did not get there; also when the fast path and Drake disagree.
 """
@@ -20,7 +22,7 @@ import numpy as np
 
 import reliability.testplan as tp
 from motion.control_points import AUTO_CONTROL_POINTS
-from motion.ranges import JointRanges
+from motion.ranges import APART, JointRanges
 from motion.robot import RPM_TO_RAD_S
 from motion.solver import CV_TARGET, CaseResult
 from motion.testmode import Design
@@ -64,8 +66,17 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
                 f"from it, raises its AF",
                 f"unload {names[j_lo]} (poses where gravity loads it less, a lighter payload)",
                 "other start and end poses, another cycle time, more control points"]
+        if ranges.apart():
+            return IMPOSSIBLE, _apart_reason(ranges, T_n, names, j_hi), [
+                f"load {names[j_hi]}: a payload with inertia about its axis, or a CoM offset "
+                f"from it, raises its AF with less load on the other joints",
+                "other start and end poses, another cycle time"]
         reason = (f"the reachable ranges found overlap (up to a level set by {names[j_hi]}, "
                   f"AF {ranges.hi[j_hi]:.3g} at best), but no route reached equal life: ")
+        if ranges.closest_starts:
+            reason += (f"the closest the joints came together is {ranges.closest_ratio:.3g}x "
+                       f"apart (searched from {ranges.closest_starts} starts"
+                       + ("" if ranges.closest_converged else ", no search converged") + "); ")
     else:
         reason = "the joints' ranges were not computed (altplan run --ranges): "
     why = []
@@ -86,6 +97,19 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
                          f"off it): it reaches at most AF {ranges.hi[j_hi]:.3g}, the joints' "
                          f"median maximum is AF {others * T_n[j_hi]:.3g}")
     return NOT_FOUND, reason + "; ".join(why), advice
+
+
+def _apart_reason(ranges: JointRanges, T_n, names, j_hi: int) -> str:
+    """Why joints whose ranges overlap one by one cannot meet: the closest motion found."""
+    a = np.asarray(ranges.closest_af) / T_n
+    lo, hi = int(np.argmin(a)), int(np.argmax(a))
+    return (f"each joint's reachable range overlaps the others' (up to a level set by "
+            f"{names[j_hi]}, AF {ranges.hi[j_hi]:.3g} at best alone), but not together: from "
+            f"{ranges.closest_starts} starts the closest motion found within every limit has "
+            f"{names[lo]} at AF {ranges.closest_af[lo]:.3g} while {names[hi]} is at AF "
+            f"{ranges.closest_af[hi]:.3g}, {ranges.closest_ratio:.3g}x apart in test time "
+            f"(equal life needs 1x; a search ending {APART:g}x or more apart counts as "
+            f"impossible)")
 
 
 def _with_m(name: str, status: str, reason: str, advice: list, d: Design):
@@ -182,6 +206,10 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
         "bound_fraction": None if bound is None or status != FOUND else level / bound["level_per_h"],
         "routes": [vars(r) for r in design.routes.get(name, [])],
         "route_choice": design.chosen.get(name, ""),
+        "closest_together": None if design.ranges is None or not design.ranges.closest_starts
+        else {"ratio": design.ranges.closest_ratio, "af": design.ranges.closest_af,
+              "starts": design.ranges.closest_starts,
+              "converged": design.ranges.closest_converged, "apart": design.ranges.apart()},
         "ranges_solves": None if design.ranges is None else design.ranges.solves,
         "ranges_wall_s": None if design.ranges is None else round(design.ranges.wall_s, 3),
         "peak_torque_ratio": v.peak_torque_ratio, "peak_speed_ratio": v.peak_speed_ratio,

@@ -155,6 +155,8 @@ def run_case(case: dict, folder: Path) -> dict:
     for c in doc["cases"]:
         row[c["objective"]] = c["equal_life"]
         row[f"{c['objective']}_m"] = c["control_points"]
+        together = c.get("closest_together") or {}
+        row[f"{c['objective']}_apart"] = together.get("ratio")
         if c["objective"] == "shortest":
             row["bound_fraction"] = c["bound_fraction"]
     return row
@@ -167,8 +169,14 @@ def summary(rows: list[dict]) -> list[str]:
     fr = np.array([r["bound_fraction"] for r in rows if r.get("bound_fraction") is not None])
     walls = np.array([r["wall_s"] for r in rows])
     ms = [r.get("shortest_m") for r in rows if r.get("shortest") == "found"]
+    # impossible because the joints searched together stayed apart (ranges overlapping one by
+    # one), told apart from ranges that do not overlap at all
+    apart = sum(1 for r in rows for o in ("equalize", "shortest")
+                if r.get(o) == "impossible" and r.get(f"{o}_apart") is not None)
     lines = [f"{len(rows)} cases x 2 objectives = {n}: " + ", ".join(
-        f"{k} {v} ({100 * v / n:.0f} %)" for k, v in counts.items() if v)]
+        f"{k} {v} ({100 * v / n:.0f} %)" for k, v in counts.items() if v)
+        + (f"; of the impossible, {apart} overlap one by one but stay apart together"
+           if counts["impossible"] else "")]
     if fr.size:
         lines.append(f"shortest found: bound fraction median {100 * np.median(fr):.0f} %, "
                      f"10th percentile {100 * np.percentile(fr, 10):.0f} % ({fr.size} cases)")
@@ -200,6 +208,8 @@ def main(argv=None) -> int:
                   f"{row.get('shortest', '-')} (m {row.get('shortest_m')}"
                   + (f", {100 * row['bound_fraction']:.0f} % of bound"
                      if row.get("bound_fraction") is not None else "")
+                  + (f", joints {row['shortest_apart']:.3g}x apart together"
+                     if row.get("shortest_apart") is not None else "")
                   + f"), {row['wall_s']:.0f} s" + (f" ERROR {row['error']}" if "error" in row
                                                    else ""), flush=True)
     lines = summary(rows) + [f"total wall {time.perf_counter() - t0:.0f} s with {a.jobs} jobs"]

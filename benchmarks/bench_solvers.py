@@ -27,7 +27,8 @@ from altplan.tasks import safeguards, zero_failure_hours  # noqa: E402
 from altplan.study import build_robot, load_study, poses_rad  # noqa: E402
 from motion.drake_solvers import solve_drake  # noqa: E402
 from motion.load import LoadModel  # noqa: E402
-from motion.objective import Equalize, Reach, Shortest  # noqa: E402
+from motion.objective import Equalize, Shortest  # noqa: E402
+from motion.relaxations import Reach  # noqa: E402
 from motion.ranges import reachable  # noqa: E402
 from motion.solver import solve, verify  # noqa: E402
 from motion.trajectory import SplineMotion  # noqa: E402

@@ -26,10 +26,11 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from .objective import Equalize, Safeguards, Shortest
-from .ranges import PERTURBED_STARTS
+from .ranges import APART, PERTURBED_STARTS, closest
 from .ranges import _check as ranges_check
 from .solver import MAXITER, drake_checked, optimize, verify
-from .testmode import Design, Route, _found, _level, _with_totals, add_ranges, design, improve_from
+from .testmode import (Design, Route, _found, _keep_if_better, _level, _with_totals, add_ranges,
+                       design, improve_from, range_starts)
 from .trajectory import SplineMotion
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
@@ -123,6 +124,8 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
                    perturbed=PERTURBED_STARTS if best_motion.m <= CLIMB_MAX_M else 0,
                    maxiter=_maxiter(best_motion.m, sequence),
                    lazy=True)
+        if not _all_found(best):
+            _together(robot, best_motion, T_n_h, safeguards, dt_s, best)
     best.m, best.m_tried = best_motion.m, tried
     return best, best_motion, tried
 
@@ -185,11 +188,46 @@ def _equalize_from(robot, mo, T_n_h, safeguards, dt_s, d: Design, prev: Design,
     if "equalize" not in d.cases or _found(d.cases["equalize"]):
         return
     for name, x0 in _carried(prev, coarse, mo):
-        c = optimize(robot, mo, [Equalize], T_n_h, safeguards, x0=x0, dt_s=dt_s,
-                     verify_drake=False, af_initial=d.cases["equalize"].af_initial,
-                     maxiter=maxiter)
-        d.routes.setdefault("equalize", []).append(Route.of(name, c))
-        if _found(c):
-            d.cases["equalize"] = drake_checked(robot, mo, _with_totals(c, [d.cases["equalize"], c]))
-            d.chosen["equalize"] = f"kept the route from {name}"
+        if _equalize_route(robot, mo, T_n_h, safeguards, dt_s, d, name, x0, maxiter):
             return
+
+
+def _equalize_route(robot, mo, T_n_h, safeguards, dt_s, d: Design, name: str, x0,
+                    maxiter: int = MAXITER) -> bool:
+    """``equalize`` from ``x0``, recorded as route ``name``; kept if found (returned)."""
+    current = d.cases["equalize"]
+    c = optimize(robot, mo, [Equalize], T_n_h, safeguards, x0=x0, dt_s=dt_s,
+                 verify_drake=False, af_initial=current.af_initial, maxiter=maxiter)
+    d.routes.setdefault("equalize", []).append(Route.of(name, c))
+    if _found(c):
+        d.cases["equalize"] = drake_checked(robot, mo, _with_totals(c, [current, c]))
+        d.chosen["equalize"] = f"kept the route from {name}"
+        return True
+    d.cases["equalize"] = _with_totals(current, [current, c])  # the work counts either way
+    return False
+
+
+def _together(robot, mo: SplineMotion, T_n_h, safeguards, dt_s, d: Design) -> None:
+    """A case not found, after its ranges: how close the joints come to equal life together
+    (:func:`motion.ranges.closest`, from the start motion, the motion that maximises the
+    weakest joint and the modes shown), and, if they came within :data:`APART`, each objective
+    not found tried again from the closest motion (a band within 15 % gave the UR5 + 4 kg case a found
+    shortest mode at m = 17)."""
+    r = d.ranges
+    weak = r.level_bound(T_n_h)[1]
+    starts, keys = [], set()
+    for x in range_starts(mo, d) + [r.hi_x[weak]]:
+        if x is not None and x.tobytes() not in keys:
+            keys.add(x.tobytes())
+            starts.append(x)
+    closest(robot, mo, T_n_h, safeguards, dt_s, starts, r)
+    if r.closest_x is None or r.closest_ratio >= APART:  # converged or not: too far to polish
+        return
+    name = f"the closest motion found (levels within {r.closest_ratio:.3g}x)"
+    kw = dict(dt_s=dt_s, verify_drake=False, x0=r.closest_x)
+    if "shortest" in d.cases and not _found(d.cases["shortest"]):
+        c = optimize(robot, mo, [Shortest], T_n_h, safeguards,
+                     af_initial=d.cases["shortest"].af_initial, **kw)
+        _keep_if_better(robot, mo, d, name, c)
+    if "equalize" in d.cases and not _found(d.cases["equalize"]):
+        _equalize_route(robot, mo, T_n_h, safeguards, dt_s, d, name, r.closest_x)

@@ -24,9 +24,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .objective import Reach, Safeguards
+from .objective import Safeguards
+from .relaxations import Band, Reach
 from .robot import Robot
-from .solver import optimize, verify
+from .solver import MAXITER, optimize, verify
 from .trajectory import SplineMotion
 
 # Starts per (joint, sense): the given ones (uniform motion, test modes) plus this many seeded
@@ -39,6 +40,14 @@ DEEP_ENOUGH = 1e-3
 # t_f): paper robot, 20 instead of 10 ms, maxima within 2.1 % (t_f = 2 s) and 2.0 % (8 s) of the
 # 10 ms ones, in 0.71x and 0.56x the time. Every witness is still verified at 1 ms.
 GRID_FACTOR = 2
+# Joints that came no closer than this ratio of their levels, from every start of
+# :func:`closest`, with a search converged, are apart: equal life is impossible for this
+# parametrisation as far as the search goes. Measured from the uniform motion: three Panda
+# cases with a payload 2.8-3.9 cm off the flange axis ended 3.9x, 5.6x and 67x apart at m = 17
+# (joint 7 behind), the 5.6x one 1.9x apart at m = 31 (so not called impossible there); cases
+# where equal life was found ended within 1.15x (UR5 + 4 kg) and 1.35x (a Panda case found by
+# another route): a local optimum of the band need not be equal life, hence the margin.
+APART = 2.0
 
 
 @dataclass
@@ -55,6 +64,14 @@ class JointRanges:
     solves: int = 0
     iterations: int = 0
     wall_s: float = 0.0
+    # how close to equal life the joints came together (:func:`closest`): the smallest ratio
+    # max_i a_i / min_i a_i of a motion within every limit, that motion's AFs, from how many
+    # starts it was searched (0: not searched), and whether any of those searches converged
+    closest_ratio: float = np.inf
+    closest_af: list | None = None
+    closest_x: np.ndarray | None = None
+    closest_starts: int = 0
+    closest_converged: bool = False
 
     def add(self, x, af) -> None:
         """Widen every joint's range by one feasible motion ``x`` with AFs ``af``."""
@@ -76,6 +93,13 @@ class JointRanges:
         a_lo = self.lo / np.asarray(T_n_h, float)
         j = int(np.argmax(a_lo))
         return bool(a_lo[j] <= self.level_bound(T_n_h)[0]), j
+
+    def apart(self) -> bool:
+        """Whether the joints were searched together, a search converged, and none came closer
+        than :data:`APART`: their ranges overlap one by one but no motion found brings them
+        together. (A search stopped by its iteration limit may still have been closing in.)"""
+        return (self.closest_af is not None and self.closest_converged
+                and self.closest_ratio >= APART)
 
     def pairs(self) -> list[list[float]]:
         return [[float(a), float(b)] for a, b in zip(self.lo, self.hi)]
@@ -164,6 +188,11 @@ def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
                 out.lo[j], out.lo_x[j] = r.lo[j], r.lo_x[j]
             out.lo_searched[j] |= r.lo_searched[j]
             out.hi_searched[j] |= r.hi_searched[j]
+        if r.closest_ratio < out.closest_ratio:
+            out.closest_ratio, out.closest_af, out.closest_x = (r.closest_ratio, r.closest_af,
+                                                                r.closest_x)
+        out.closest_starts += r.closest_starts - base.closest_starts
+        out.closest_converged |= r.closest_converged
         out.solves += r.solves - base.solves
         out.iterations += r.iterations - base.iterations
         out.wall_s += r.wall_s - base.wall_s
@@ -223,3 +252,32 @@ def _lazy_bound(ranges: JointRanges, T_n, reach) -> None:
         if ranges.hi_searched[j]:
             return
         reach(j, 1.0)
+
+
+def closest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
+            starts: list, ranges: JointRanges, *, maxiter: int = MAXITER) -> None:
+    """How close to equal life the joints come together: :class:`Band` from each start, the
+    narrowest verified result kept in ``ranges.closest_*`` (the starts themselves count when
+    they are within every limit). The joint ranges say where each joint can go alone; this says
+    whether they can go there at once. Panda case01 of the robustness benchmark (seed 1), from
+    the uniform motion: m = 17, 5.6x apart after 554 iterations (9 s); m = 31, 1.92x after 1036
+    (63 s), while 250 iterations left it 7.8x apart and not converged: hence the full limit."""
+    T_n = np.asarray(T_n_h, float) * np.ones(motion.n)
+    check = _check(safeguards, motion.n)
+
+    def keep(x, v):
+        a = np.asarray(v.af) / T_n
+        if v.feasible and np.all(a > 0) and a.max() / a.min() < ranges.closest_ratio:
+            ranges.closest_ratio = float(a.max() / a.min())
+            ranges.closest_af, ranges.closest_x = list(map(float, v.af)), np.asarray(x, float)
+
+    for x0 in starts:
+        keep(x0, verify(robot, motion, x0, **check))
+        case = optimize(robot, motion, [Band], T_n, safeguards, dt_s=dt_s, x0=x0,
+                        verify_drake=False, maxiter=maxiter)
+        ranges.closest_starts += 1
+        ranges.closest_converged |= bool(case.solve.converged and case.feasible)
+        ranges.solves += 1
+        ranges.iterations += case.solve.iterations
+        ranges.wall_s += case.solve.wall_s
+        keep(case.x, case.verification)

@@ -23,7 +23,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .objective import Equalize, MaxMin, Safeguards, Shortest, Spread
+from .objective import Equalize, Safeguards, Shortest
+from .relaxations import MaxMin, Spread
 from .ranges import PERTURBED_STARTS, JointRanges, perturbed_starts, reachable
 from .robot import Robot
 from .load import LoadModel

@@ -25,7 +25,8 @@ import pytest
 
 from altplan.study import build_robot, load_study, poses_rad
 from motion.load import LoadModel
-from motion.objective import Equalize, MaxMin, Safeguards, Shortest, peak_constraint
+from motion.objective import Equalize, Safeguards, Shortest, peak_constraint
+from motion.relaxations import Band, MaxMin
 from motion.solver import optimize
 from motion.trajectory import SplineMotion
 from reliability.acceleration import acceleration_factor
@@ -271,6 +272,25 @@ def test_maxmin_level_is_inequality_with_same_jacobian(paper):
     (con,) = obj.level_constraints()
     assert con["type"] == "ineq"
     _assert_rows_close(con["jac"](z), _fd_jacobian(con["fun"], z), what="MaxMin level")
+
+
+def test_band_constraints_jacobian_and_meaning(paper):
+    """Band: 2n rows l <= log a_i <= u with exact Jacobians; its start holds every joint."""
+    robot, motion, load = paper
+    obj = Band(load, np.ones(6), Safeguards(np.ones(6)))
+    z = obj.initial(_near_uniform(motion, 14))
+    (con,) = obj.level_constraints()
+    assert con["type"] == "ineq"
+    assert np.all(con["fun"](z) >= -1e-12) and np.min(con["fun"](z)) == pytest.approx(0, abs=1e-12)
+    z[-2] -= 0.1  # off the extremes, so both band columns are exercised at a generic point
+    z[-1] += 0.1
+    J = con["jac"](z)
+    assert J.shape == (12, z.size)
+    np.testing.assert_array_equal(J[:6, -2], -1.0)
+    np.testing.assert_array_equal(J[6:, -1], 1.0)
+    _assert_rows_close(J, _fd_jacobian(con["fun"], z), what="Band levels")
+    assert obj.fun(z) == pytest.approx(z[-1] - z[-2])
+    _assert_vec_close(obj.jac(z), _fd_jacobian(obj.fun, z), what="Band objective")
 
 
 @pytest.mark.parametrize("seed", [None, 13])

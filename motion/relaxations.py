@@ -1,0 +1,157 @@
+"""Auxiliary objectives: stages and searches of the design, never a test mode themselves.
+
+* :class:`MaxMin` -- the weakest joint's level, a relaxation of :class:`Shortest` (a start).
+* :class:`Reach` -- one joint's extreme AF within every limit (:mod:`motion.ranges`).
+* :class:`Spread` -- the nearest equal-life motion in the least-squares sense (a start).
+* :class:`Band` -- the narrowest band of the joints' levels (a start, and how close the
+  joints can come to equal life at all: :func:`motion.ranges.closest`).
+
+Each keeps :class:`motion.objective.Shortest`'s constraints (hard torque limits at the windowed
+peaks, speeds, angles, rates, averages, clearance) and changes only what is optimised.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .objective import Shortest
+
+
+class MaxMin(Shortest):
+    """Relaxation of :class:`Shortest`: ``max s`` s.t. ``log a_i(x) >= s`` -- the weakest joint.
+
+    Its feasible set contains Shortest's, so from the uniform motion it can climb without
+    holding six equalities at once; Shortest started from its optimum then only has to trim the
+    joints that ended above the weakest. A stage of the ``shortest`` design, never a result.
+    """
+
+    name = "maxmin"
+    level_type = "ineq"
+    ftol = 1e-6  # only a starting point for Shortest
+
+    def initial(self, x0):
+        e = self.load.evaluate(np.asarray(x0, float), grad=False)
+        return np.concatenate([x0, [float(np.min(self.log_a(e)))]])
+
+
+class Reach(Shortest):
+    """The extreme AF one joint can reach within every limit: ``max`` (``sense = +1``) or
+    ``min`` (``-1``) of ``log AF_j`` -- no equal-life condition, hard torque limits as in
+    :class:`Shortest`, the same speed, angle, rate and average constraints.
+
+    The largest common level of any equal-life motion is ``min_j max AF_j / T_n,j``, so these
+    solves bound what ``shortest`` can reach and tell whether equal life is possible at all.
+    Build one with :meth:`of`.
+    """
+
+    name = "reach"
+    n_extra = 0
+    equal_life = False
+    # on log AF: stop when an iteration gains < 1e-4 relative. Paper robot, t_f = 2 s, three
+    # starts per joint: maxima within 0.3 % of those at 1e-6, in 7.7 s instead of 13.5 s
+    ftol = 1e-4
+    joint, sense = 0, 1.0
+    stop_af = 0.0  # a minimum below this AF is deep enough: the solve ends there
+    done_message = "stopped: AF below the level that can matter"
+
+    @classmethod
+    def of(cls, joint: int, sense: float, stop_af: float = 0.0) -> type:
+        word = "max" if sense > 0 else "min"
+        return type(f"Reach{word.title()}{joint}", (cls,), {
+            "joint": int(joint), "sense": float(np.sign(sense)), "stop_af": float(stop_af)})
+
+    def done(self, z) -> bool:
+        if self.sense > 0 or self.stop_af <= 0:
+            return False
+        return bool(self.load.evaluate(self.x_of(z), grad=False).af[self.joint] < self.stop_af)
+
+    def level_constraints(self):
+        return []
+
+    def initial(self, x0):
+        return np.asarray(x0, dtype=float).copy()
+
+    def fun(self, z):
+        e = self.load.evaluate(self.x_of(z), grad=False)
+        return -self.sense * float(np.log(e.af[self.joint]))
+
+    def jac(self, z):
+        e = self.load.evaluate(self.x_of(z), grad=True)
+        return -self.sense * e.daf_dx[self.joint] / e.af[self.joint]
+
+
+class Spread(Shortest):
+    """``min 1/2 sum_i (log a_i - s)^2`` over x and s, with hard torque limits: the nearest
+    equal-life motion in the least-squares sense, a *start* for :class:`Equalize` and
+    :class:`Shortest` where their equality constraints cannot be met from far away.
+
+    Why: from a motion whose AFs differ by decades (Panda at t_f = 2 s: 1.4e-4 ... 0.35), SLSQP
+    with six or seven equalities takes steps it cannot complete ("Positive directional
+    derivative", CV 150-200 % after 400-500 iterations); the least-squares residual has no
+    constraint to violate and its Gauss-Newton structure gives BFGS a well-scaled Hessian (UR5
+    with its 4 kg payload: CV 0.03 % after 30 iterations from the uniform motion).
+    """
+
+    name = "spread"
+    ftol = 1e-12
+
+    def level_constraints(self):
+        return []
+
+    def fun(self, z):
+        r = self.log_a(self.load.evaluate(self.x_of(z), grad=False)) - z[-1]
+        return 0.5 * float(r @ r)
+
+    def jac(self, z):
+        e = self.load.evaluate(self.x_of(z), grad=True)
+        r = self.log_a(e) - z[-1]
+        return np.append(r @ (e.daf_dx / e.af[:, None]), -r.sum())
+
+
+class Band(Shortest):
+    """``min u - l`` s.t. ``l <= log a_i <= u`` for every joint: the narrowest band that holds
+    every joint's level, within every limit. Zero width is equal life.
+
+    Why: :class:`Spread`'s least squares and the equalities of :class:`Equalize` and
+    :class:`Shortest` all stall on cases where one joint can only rise with the others (Panda,
+    payload 3.9 cm off the flange axis: joint 7 at AF 0.003 with joints 1-6 at 0.01-0.014,
+    unmoved for 3000 iterations). The band's constraints are inequalities that any motion meets
+    with ``l`` and ``u`` set to its extremes, so SLSQP never starts infeasible, and its optimum
+    says how close to equal life the joints can come from that start: that case's optimum at
+    m = 17 is joints 1-6 equal at AF 0.0128 with joint 7 at 0.0029 (4.5x apart), while the UR5 +
+    4 kg case ends within 15 % and a Shortest solve from there is found (AF 0.0307).
+    """
+
+    name = "band"
+    n_extra = 2  # l, u after x
+    equal_life = False
+    ftol = 1e-9
+
+    def initial(self, x0):
+        la = self.log_a(self.load.evaluate(np.asarray(x0, float), grad=False))
+        return np.concatenate([x0, [float(la.min()), float(la.max())]])
+
+    def fun(self, z):
+        return float(z[-1] - z[-2])
+
+    def jac(self, z):
+        g = np.zeros(len(z))
+        g[-2], g[-1] = -1.0, 1.0
+        return g
+
+    def level_constraints(self):
+        n = self.n
+        lo = np.hstack([np.zeros((n, self.n * self.nf)), -np.ones((n, 1)), np.zeros((n, 1))])
+        hi = np.hstack([np.zeros((n, self.n * self.nf)), np.zeros((n, 1)), np.ones((n, 1))])
+
+        def fun(z):
+            la = self.log_a(self.load.evaluate(self.x_of(z), grad=False))
+            return np.concatenate([la - z[-2], z[-1] - la])
+
+        def jac(z):
+            e = self.load.evaluate(self.x_of(z), grad=True)
+            d = e.daf_dx / e.af[:, None]
+            return np.vstack([lo + np.hstack([d, np.zeros((n, 2))]),
+                              hi - np.hstack([d, np.zeros((n, 2))])])
+
+        return [{"type": "ineq", "fun": fun, "jac": jac}]
