@@ -2,7 +2,7 @@
 
 ``solve`` runs SciPy's SLSQP on an objective from :mod:`motion.objective`, recording the
 objective and the per-joint AFs at every accepted iterate (Figs. 3-4). ``verify`` re-samples the
-result at 1 ms and checks every limit; a limit exceeded by more than ``tolerance`` (0.1 %) makes
+result at 1 ms and checks every limit; a limit exceeded by more than ``motion.limits.VIOLATION_TOLERANCE`` (0.1 %) makes
 the case infeasible, and nothing is ever dropped silently.
 """
 
@@ -20,6 +20,8 @@ from reliability.acceleration import acceleration_factor, trapezoid_weights
 from .collision import check as clearance_check
 from .collision import robot_scene
 from .drake_model import DrakeInverseDynamics
+from .limits import JOINT_LIMITS
+from .limits import state as limit_state
 from .load import LoadModel
 from .objective import Safeguards
 from .pin_dynamics import PinocchioDynamics
@@ -83,7 +85,6 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None) -> So
                        hist_f, hist_af)
 
 
-ACTIVE_FRACTION = 0.99  # a limit is "active" from 99 % of its bound (docs/results.md)
 CLEARANCE_SLACK_M = 1e-6  # distance noise of the queries is ~3e-8 m (motion/collision.py)
 
 
@@ -139,10 +140,11 @@ def averages(qd, tau, alpha, dt_s: float):
 
 
 def verify(robot: Robot, motion: SplineMotion, x, *, torque_margin, torque_rate_max_Nm_s=None,
-           dt_s: float = 1e-3, tolerance: float = 1e-3, drake: bool = True) -> Verification:
-    """Every limit of the motion at ``dt_s``: angle, speed, torque cap (robot maximum or gearbox
-    repeated peak, times the margin), torque rate, the gearbox's momentary maximum, average
-    torque and average output speed."""
+           dt_s: float = 1e-3, drake: bool = True) -> Verification:
+    """Every limit of :data:`motion.limits.JOINT_LIMITS` at ``dt_s`` (torque cap times the
+    margin, speed, torque rate, the gearbox's momentary maximum, average torque and speed,
+    angle), and the clearance; a share of a bound above 1 + ``VIOLATION_TOLERANCE`` is a
+    violation."""
     s, tau = sample_motion(robot, motion, x, dt_s)
     af = acceleration_factor(s.qd_rad_s, tau, robot.alpha, robot.tau_rate_Nm,
                              robot.speed_rate_rad_s, dt_s)
@@ -156,32 +158,34 @@ def verify(robot: Robot, motion: SplineMotion, x, *, torque_margin, torque_rate_
                 else np.asarray(torque_rate_max_Nm_s, float))
     violations, active = [], []
     finite = [np.all(np.isfinite(a), axis=1) for a in (s.q_rad, s.qd_rad_s, tau)]
+    span = robot.q_max_rad - robot.q_min_rad
     for i, j in enumerate(robot.joints):
         if not all(f[i] for f in finite):  # NaN compares False below: never let it pass
             violations.append(f"{j.name} motion or torque is not finite")
             continue
-        checks = [("torque", tau_ratio[i] / allowed_tau[i], f"{100 * tau_ratio[i]:.2f} % of tau_max"
-                   f" (allowed {100 * allowed_tau[i]:.1f} %)"),
-                  ("speed", speed_ratio[i], f"{100 * speed_ratio[i]:.2f} % of qd_max"),
-                  ("torque rate", rate[i] / rate_max[i], f"{rate[i]:.0f} N m/s "
-                   f"(bound {rate_max[i]:.0f} N m/s)"),
-                  ("momentary torque", np.abs(tau[i]).max() / j.tau_momentary_Nm,
-                   f"{np.abs(tau[i]).max():.1f} N m (gearbox momentary maximum "
-                   f"{j.tau_momentary_Nm:g} N m)"),
-                  ("average torque", teq[i] / j.tau_avg_max_Nm, f"{teq[i]:.2f} N m "
-                   f"(gearbox limit {j.tau_avg_max_Nm:g} N m)"),
-                  ("average speed", weq[i] / j.speed_avg_max_rad_s,
-                   f"{weq[i] * 60 / (2 * np.pi):.2f} rpm (gearbox limit "
-                   f"{j.speed_avg_max_rad_s * 60 / (2 * np.pi):.4g} rpm)")]
-        for what, used, text in checks:
-            if used > 1.0 + tolerance:
-                violations.append(f"{j.name} {what} {text}")
-            elif used >= ACTIVE_FRACTION:
-                active.append(f"{j.name} {what}")
-        if margin[i] < -tolerance * (robot.q_max_rad[i] - robot.q_min_rad[i]):
-            violations.append(f"{j.name} angle outside limits by {np.degrees(-margin[i]):.2f} deg")
-        elif margin[i] < 0.01 * (robot.q_max_rad[i] - robot.q_min_rad[i]):
-            active.append(f"{j.name} angle")
+        peak = np.abs(tau[i]).max()
+        # per limit of motion.limits.JOINT_LIMITS: the share of its bound used, and the words
+        used = {"torque": (tau_ratio[i] / allowed_tau[i], f"{100 * tau_ratio[i]:.2f} % of tau_max"
+                           f" (allowed {100 * allowed_tau[i]:.1f} %)"),
+                "speed": (speed_ratio[i], f"{100 * speed_ratio[i]:.2f} % of qd_max"),
+                "rate": (rate[i] / rate_max[i], f"{rate[i]:.0f} N m/s "
+                         f"(bound {rate_max[i]:.0f} N m/s)"),
+                "momentary": (peak / j.tau_momentary_Nm, f"{peak:.1f} N m (gearbox momentary "
+                              f"maximum {j.tau_momentary_Nm:g} N m)"),
+                "avg_torque": (teq[i] / j.tau_avg_max_Nm, f"{teq[i]:.2f} N m "
+                               f"(gearbox limit {j.tau_avg_max_Nm:g} N m)"),
+                "avg_speed": (weq[i] / j.speed_avg_max_rad_s,
+                              f"{weq[i] * 60 / (2 * np.pi):.2f} rpm (gearbox limit "
+                              f"{j.speed_avg_max_rad_s * 60 / (2 * np.pi):.4g} rpm)"),
+                "angle": (1.0 - margin[i] / span[i],
+                          f"outside limits by {np.degrees(-margin[i]):.2f} deg")}
+        for lim in JOINT_LIMITS:
+            share, text = used[lim.key]
+            st = limit_state(share)
+            if st == "viol":
+                violations.append(f"{j.name} {lim.name} {text}")
+            elif st == "active":
+                active.append(f"{j.name} {lim.name}")
     clear = {}
     scene = robot_scene(robot)
     if scene is not None:

@@ -14,7 +14,6 @@ from .load import Trajectory
 # Tolerances of the renderer's independent re-check against the trajectory CSVs.
 RECHECK_TOL = {"af_rel": 0.01, "ratio_abs": 0.005, "angle_deg": 0.1, "rate_rel": 0.05,
                "pose_deg": 0.05, "end_speed_rpm": 0.05, "t_f_s": 1.5e-3}
-ACTIVE_FRACTION = 0.99  # a limit is "active" within 1 % of its bound (docs/results.md)
 
 
 def acceleration_factors(tr: Trajectory, joints: list[dict]) -> np.ndarray:

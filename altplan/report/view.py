@@ -17,7 +17,11 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 from .fmt import DASH, NBSP, _b_label, _bad, _count_word, fmt_days, fmt_fixed, fmt_g, fmt_hours, fmt_int, fmt_pct, fmt_sci, fmt_tf  # noqa: E402
 from .load import ReportError, _check_csvs_exist, _csv_path, load_trajectory  # noqa: E402
-from .recheck import ACTIVE_FRACTION, recheck_case  # noqa: E402
+from altplan.results import TIE_TOLERANCE  # noqa: E402
+from motion.limits import JOINT_LIMITS  # noqa: E402
+from motion.limits import state as limit_state  # noqa: E402
+
+from .recheck import recheck_case  # noqa: E402
 from .figures import _QUANTITIES, _RC, _new_fig, _svg, fig_convergence, fig_motion, fig_tradeoff  # noqa: E402
 
 from .clearance import clearance_row, workcell_rows  # noqa: E402
@@ -55,7 +59,7 @@ def recommendable(cases: list[dict], max_calendar_days: float = math.inf) -> set
     if not ok:
         return set()
     best = min(float(cases[i]["test_hours"]) for i in ok)
-    ties = [i for i in ok if float(cases[i]["test_hours"]) <= best * 1.005]
+    ties = [i for i in ok if float(cases[i]["test_hours"]) <= best * (1 + TIE_TOLERANCE)]
     longest = max(float(cases[i]["t_f_s"]) for i in ties)
     return {i for i in ties if float(cases[i]["t_f_s"]) == longest
             and float(cases[i]["calendar_days"]) <= max_calendar_days}
@@ -106,55 +110,45 @@ def _case_view(i: int, c: dict, rec: int | None, joints: list[dict], variant: st
     }
 
 
-LIMIT_TOLERANCE = 1e-3  # as motion.solver.verify: exceeding a limit by > 0.1 % is a violation
 _NOTE = {"viol": "VIOLATED: ", "active": "active: "}
 
 
-def _limit_state(value: float, bound: float) -> str:
-    """'viol' beyond the verification tolerance, 'active' from 99 % of the bound, else ''."""
-    if value > bound * (1 + LIMIT_TOLERANCE):
-        return "viol"
-    return "active" if value >= ACTIVE_FRACTION * bound else ""
+def _limit_cell(lim, c: dict, jt: dict, j: int) -> tuple[str, float | None]:
+    """One joint's cell of limit ``lim`` (motion.limits): its text and the share of its bound
+    used (None: no bound)."""
+    v = c.get(lim.value_key)
+    if v is None:
+        return DASH, None
+    v = float(v[j])
+    if lim.key == "torque":
+        return fmt_fixed(100 * v, 2), v / float(jt.get("torque_margin") or 1.0)
+    if lim.key == "speed":
+        return fmt_fixed(100 * v, 2), v
+    if lim.key == "angle":
+        span = float(jt["q_max_deg"]) - float(jt["q_min_deg"])
+        return fmt_fixed(v, 2), 1.0 - v / span
+    bound = jt.get(lim.bound_key)
+    if lim.key == "rate":
+        return fmt_fixed(v, 0), None if bound is None else v / float(bound)
+    if bound is None:  # a gearbox average without a catalogue limit
+        return fmt_g(v), None
+    return f"{fmt_g(v)} / {fmt_g(bound)}", v / float(bound)
 
 
 def _limit_rows(c: dict, joints: list[dict]) -> list[dict]:
     rows = []
     for j, jt in enumerate(joints):
+        cells, notes = {}, []
+        for lim in JOINT_LIMITS:
+            if not lim.shown:
+                continue
+            text, used = _limit_cell(lim, c, jt, j)
+            st = "" if used is None else limit_state(used)
+            cells[lim.key] = {"text": text, "state": st}
+            if st:
+                notes.append(_NOTE[st] + lim.name)
         margin = float(jt.get("torque_margin") or 1.0)
         rate_max = jt.get("torque_rate_max_Nm_s")
-        rng = float(jt["q_max_deg"]) - float(jt["q_min_deg"])
-        vals = {"torque": (float(c["peak_torque_ratio"][j]), margin),
-                "speed": (float(c["peak_speed_ratio"][j]), 1.0)}
-        cells, notes = {}, []
-        for key, (v, bound) in vals.items():
-            state = _limit_state(v, bound)
-            cells[key] = {"text": fmt_fixed(100 * v, 2), "state": state}
-            if state:
-                notes.append(_NOTE[state] + key)
-        ang = float(c["angle_margin_deg"][j])
-        st = "viol" if ang < -LIMIT_TOLERANCE * rng else "active" if ang <= (1 - ACTIVE_FRACTION) * rng else ""
-        cells["angle"] = {"text": fmt_fixed(ang, 2), "state": st}
-        if st:
-            notes.append(("VIOLATED: " if st == "viol" else "active: ") + "angle")
-        rate = float(c["peak_torque_rate_Nm_s"][j])
-        st = ""
-        if rate_max is not None:
-            st = _limit_state(rate, float(rate_max))
-        cells["rate"] = {"text": fmt_fixed(rate, 0), "state": st}
-        if st:
-            notes.append(_NOTE[st] + "torque rate")
-        # gearbox catalogue limits on the average torque (Eq. 8) and average output speed
-        for key, value_key, limit_key, what in (
-                ("avg_torque", "avg_torque_Nm", "avg_torque_max_Nm", "average torque"),
-                ("avg_speed", "avg_speed_rpm", "avg_speed_max_rpm", "average speed")):
-            vals, bound = c.get(value_key), jt.get(limit_key)
-            if vals is None or bound is None:
-                cells[key] = {"text": DASH if vals is None else fmt_g(vals[j]), "state": ""}
-                continue
-            st = _limit_state(float(vals[j]), float(bound))
-            cells[key] = {"text": f"{fmt_g(vals[j])} / {fmt_g(bound)}", "state": st}
-            if st:
-                notes.append(_NOTE[st] + what)
         viol = any(n.startswith("VIOLATED") for n in notes)
         rows.append({"joint": wrap_name(jt["name"]), "cells": cells,
                      "torque_limit": fmt_fixed(100 * margin, 1),
