@@ -118,7 +118,7 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
             break
     if ranges or (ranges is None and "shortest" in objectives):
         # only what decides (motion.ranges.reachable, lazy): the bound, and for a case not
-        # found the minima until the ranges overlap; every extreme before "impossible"
+        # found the minima until the ranges overlap or the deciding extremes were searched
         add_ranges(robot, best_motion, T_n_h, safeguards, dt_s, best, seed=seed,
                    minima=not _all_found(best),
                    perturbed=PERTURBED_STARTS if best_motion.m <= CLIMB_MAX_M else 0,

@@ -211,10 +211,12 @@ def reachable(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
     until it is one already maximised (a joint left out starts above the bound, and maximising
     it could only raise it further) -- then, likewise, the joint whose minimum is highest, until
     the ranges met overlap. An overlap of the motions met is an overlap, so "not found" is then
-    decided; when they do not overlap, every extreme is searched as without ``lazy`` before a
-    case can be ``impossible``. ``minima=False`` stops after the bound (a found case: its mode
-    shows the overlap). ``JointRanges.hi_searched`` / ``lo_searched`` say what was searched.
-    UR5 + 4 kg at 2 s, found at m = 17: 2 of 6 joints maximised, 27 SLSQP runs instead of 101."""
+    decided; when they still do not overlap, the highest minimum and the bound are both
+    extremes searched from every start, and "impossible" compares exactly those two. (Until
+    issue 15's second pass every other extreme was searched too: Panda at m = 31, over 20 min.)
+    ``minima=False`` stops after the bound (a found case: its mode shows the overlap).
+    ``JointRanges.hi_searched`` / ``lo_searched`` say what was searched. UR5 + 4 kg at 2 s,
+    found at m = 17: 2 of 6 joints maximised, 27 SLSQP runs instead of 101."""
     ranges = witnessed(robot, motion, safeguards, starts)
     if af_initial is None:
         af_initial = verify(robot, motion, motion.initial_x(),
@@ -229,14 +231,12 @@ def reachable(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
         _lazy_bound(ranges, T_n, reach)
         if not minima:
             return ranges
-        while True:  # the highest minimum, until the ranges met overlap
+        while True:  # the highest minimum, until the ranges met overlap or it was searched
             j = int(np.argmax(ranges.lo / T_n))
-            if ranges.lo[j] / T_n[j] <= ranges.level_bound(T_n)[0]:
-                _lazy_bound(ranges, T_n, reach)  # the motions met may have moved it
+            if ranges.lo[j] / T_n[j] <= ranges.level_bound(T_n)[0] or ranges.lo_searched[j]:
                 return ranges
-            if ranges.lo_searched[j]:
-                break  # no overlap met: search every extreme before "impossible"
             reach(j, -1.0)
+            _lazy_bound(ranges, T_n, reach)  # the motions met may have moved the bound
     # maxima first: they set the depth a minimum needs
     for sense in (1.0, -1.0):
         for j in range(motion.n):

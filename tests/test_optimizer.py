@@ -401,8 +401,8 @@ def test_gearbox_average_limits_hold_at_1ms(planar, which):
 def test_lazy_ranges_search_the_minima_only_until_the_ranges_overlap(paper, shortest2):
     """``lazy`` (auto m): the overlap of the motions met decides "not found" without the
     minima (from an equal-life mode none is searched); where they do not overlap -- a joint
-    that needs a million times the others' hours cannot meet them -- every extreme is
-    searched before the ranges may say "impossible"."""
+    that needs a million times the others' hours cannot meet them -- the two extremes that
+    decide (the highest minimum, the weakest joint's maximum) are searched, not the others."""
     _, robot, _, _ = paper
     motion, c = _motion(paper, 2.0), shortest2.cases["shortest"]
     T_n = np.asarray(c.T_n_h, float)
@@ -412,4 +412,6 @@ def test_lazy_ranges_search_the_minima_only_until_the_ranges_overlap(paper, shor
     T_far = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1e6])
     R = reachable(robot, motion, T_far, guards, DT, [c.x], lazy=True, perturbed=0)
     assert not R.overlap(T_far)[0]
-    assert all(R.lo_searched) and all(R.hi_searched)
+    j_lo, j_hi = R.overlap(T_far)[1], R.level_bound(T_far)[1]
+    assert R.lo_searched[j_lo] and R.hi_searched[j_hi]
+    assert not all(R.lo_searched)  # the other minima decide nothing
