@@ -221,6 +221,9 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
         "min_clearance_m": v.min_clearance_m, "clearance_pair": v.clearance_pair,
         "clearance_t_s": v.clearance_t_s, "clearance_required_m": v.clearance_required_m,
         "clearance_pairs_checked": v.clearance_pairs_checked,
+        "clearance_by_class": None if v.min_clearance_m is None else [
+            {"class": k, "min_m": d, "pair": pair, "t_s": t}
+            for k, d, pair, t in v.clearance_by_class],
         "alternative_routes_af_mean": c.alternatives,
         "T_n_h": plan.T_n_h, "T_accel_h": plan.T_accel_h, "test_hours": plan.test_hours,
         "cycles": plan.cycles, "calendar_days": plan.calendar_days,

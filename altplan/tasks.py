@@ -100,7 +100,7 @@ def design_task(bundle: Bundle, p: Point, objectives: list[str], ranges: bool | 
         improve_from(robot, kept, zero_failure_hours(study), safeguards(study),
                      study.motion.dt_s, d, [(name, _as(kept, x)) for name, x in starts])
     files = csv_files(robot, kept, d, objectives)
-    files["initial"] = csv_bytes(robot, motion, motion.initial_x())  # the case's first m
+    files["initial"] = csv_bytes(robot, kept, kept.initial_x())  # the m kept
     return TaskResult(d, files=files)
 
 

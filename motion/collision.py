@@ -98,6 +98,20 @@ def pair_name(a: str, b: str) -> str:
     return f"{a} / {b}"
 
 
+# Classes of checked pairs, in the order the report lists them
+PAIR_CLASSES = ("robot-self", "robot-floor", "robot-box", "payload-robot", "payload-floor",
+                "payload-box")
+
+
+def pair_class(a: str, b: str) -> str:
+    """The class of a pair of body kinds ("robot", "payload", "floor", "box")."""
+    if a == b == "robot":
+        return "robot-self"
+    first = PAYLOAD if PAYLOAD in (a, b) else "robot"
+    other = b if a == first else a
+    return f"{first}-{other}"
+
+
 class Scene:
     """The built collision model of one robot in its work cell, and its distance queries.
 
@@ -156,6 +170,9 @@ class Scene:
                 pairs.append((a, b))
         self.gm, self.pairs = gm, pairs
         self.names = [pair_name(body[a], body[b]) for a, b in pairs]
+        kind = ["robot"] * robot_count + ([PAYLOAD] if p is not None else []) + [
+            FLOOR] + ["box"] * len(w.boxes)
+        self.classes = [pair_class(kind[a], kind[b]) for a, b in pairs]
         self.data = self.model.createData()
         self.gdata = pin.GeometryData(gm)
         for req in self.gdata.distanceRequests:
@@ -274,6 +291,8 @@ class ClearanceCheck:
     pair: str
     t_s: float
     pairs_checked: int
+    # per class of pair (PAIR_CLASSES) present: (class, smallest distance, its pair, its time)
+    by_class: tuple = ()
 
     @property
     def ok(self) -> bool:
@@ -283,8 +302,14 @@ class ClearanceCheck:
 def check(scene: Scene, q_rad, t_s, required_m: float) -> ClearanceCheck:
     D = scene.distances(q_rad)
     p, k = np.unravel_index(int(np.argmin(D)), D.shape)
+    by_class = []
+    for cls in PAIR_CLASSES:
+        rows = [i for i, c in enumerate(scene.classes) if c == cls]
+        if rows:
+            i, kk = np.unravel_index(int(np.argmin(D[rows])), (len(rows), D.shape[1]))
+            by_class.append((cls, float(D[rows[i], kk]), scene.names[rows[i]], float(t_s[kk])))
     return ClearanceCheck(float(required_m), float(D[p, k]), scene.names[p], float(t_s[k]),
-                          scene.n_pairs)
+                          scene.n_pairs, tuple(by_class))
 
 
 # The solve checks clearance every CLEARANCE_DT_S and the 1 ms verification corrects what falls

@@ -127,6 +127,12 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
         if not _all_found(best):
             _together(robot, best_motion, T_n_h, safeguards, dt_s, best)
     best.m, best.m_tried = best_motion.m, tried
+    # "initial" is the uniform motion of the m kept, as its CSV (altplan.tasks) shows: a mode
+    # carried up from a lower m still bears that m's (the UR10 + 10 kg report's re-check
+    # flagged a 94 % difference in the initial AF)
+    af0 = verify(robot, best_motion, best_motion.initial_x(),
+                 **ranges_check(safeguards, best_motion.n)).af
+    best.cases = {k: replace(c, af_initial=af0) for k, c in best.cases.items()}
     return best, best_motion, tried
 
 

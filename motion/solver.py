@@ -109,6 +109,8 @@ class Verification:
     clearance_t_s: float | None = None
     clearance_required_m: float | None = None
     clearance_pairs_checked: int = 0
+    # per class of checked pair (motion.collision.PAIR_CLASSES): (class, min, pair, t)
+    clearance_by_class: tuple = ()
 
     @property
     def feasible(self) -> bool:
@@ -192,7 +194,8 @@ def verify(robot: Robot, motion: SplineMotion, x, *, torque_margin, torque_rate_
         need = robot.geometry.workcell.clearance_m
         c = clearance_check(scene, s.q_rad, s.t_s, need)
         clear = dict(min_clearance_m=c.min_m, clearance_pair=c.pair, clearance_t_s=c.t_s,
-                     clearance_required_m=need, clearance_pairs_checked=c.pairs_checked)
+                     clearance_required_m=need, clearance_pairs_checked=c.pairs_checked,
+                     clearance_by_class=c.by_class)
         if c.min_m < need - CLEARANCE_SLACK_M:
             violations.append(f"clearance {c.pair} {1000 * c.min_m:.1f} mm at t = {c.t_s:.3f} s "
                               f"(required {1000 * need:.1f} mm)")

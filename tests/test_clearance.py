@@ -237,6 +237,13 @@ def test_a_clearance_violation_is_reported(tmp_path):
     v = verify(robot, motion, x.ravel(), torque_margin=np.ones(robot.dof), drake=False)
     assert v.min_clearance_m < 0 and "floor" in v.clearance_pair
     assert any(s.startswith("clearance ") and "floor" in s for s in v.violations)
+    # the smallest distance of each class of pair, the overall one among them
+    by = {k: (d, pair) for k, d, pair, _ in v.clearance_by_class}
+    assert {"robot-self", "robot-floor", "payload-robot", "payload-floor"} <= set(by)
+    assert min(d for d, _ in by.values()) == v.min_clearance_m
+    assert "floor" in by["robot-floor"][1] and "payload" not in by["robot-floor"][1]
+    assert "floor" in by["payload-floor"][1] and "payload" in by["payload-floor"][1]
+    assert "floor" not in by["robot-self"][1] and "payload" in by["payload-robot"][1]
 
 
 def test_ur5_equalize_at_one_cycle_time_keeps_the_clearance(tmp_path):
@@ -249,4 +256,8 @@ def test_ur5_equalize_at_one_cycle_time_keeps_the_clearance(tmp_path):
                  "equalize", "--cycle-times", "2"]) == 0
     doc = json.loads((out / "results.json").read_text())
     assert [c["equal_life"] for c in doc["cases"]] == ["found"]
+    by = {k["class"]: k for k in doc["cases"][0]["clearance_by_class"]}
+    assert min(k["min_m"] for k in by.values()) == doc["cases"][0]["min_clearance_m"]
+    assert "robot-self" in by and "payload-floor" in by
+    assert "smallest per class: robot–self" in (out / "report.html").read_text()
     check_independently(out, study)

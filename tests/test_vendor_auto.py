@@ -26,3 +26,7 @@ def test_ur5_4kg_is_found_with_both_objectives(tmp_path):
         assert c["control_points_tried"][0]["m"] == 10
         assert c["min_clearance_m"] >= c["clearance_required_m"] - 1e-6
     assert by["shortest"]["bound_fraction"] is not None
+    # "initial" is the uniform motion of the m kept, in results.json and in its CSV alike: the
+    # report's independent re-check of the recommended case agrees
+    html = (out / "report.html").read_text()
+    assert 'id="recheck-result">CONSISTENT<' in html

@@ -48,5 +48,10 @@ def clearance_row(c: dict) -> dict | None:
     state = "viol" if got < need - 1e-6 else "active" if got < need + 1e-3 else ""
     text = (f"{_mm(got)} between {c['clearance_pair']} at t = {fmt_g(c['clearance_t_s'])}{NBSP}s "
             f"(required {_mm(need)}, {c.get('clearance_pairs_checked', DASH)} pairs checked)")
+    by_class = c.get("clearance_by_class")
+    if by_class:  # the smallest of each class of pair: robot-floor alone is often the base
+        text += "; smallest per class: " + "; ".join(
+            f"{k['class'].replace('-', '–')} {_mm(k['min_m'])} ({k['pair']}, t = "
+            f"{fmt_g(k['t_s'])}{NBSP}s)" for k in by_class)
     return {"text": text, "state": state,
             "status": {"viol": "VIOLATED: clearance", "active": "active: clearance"}.get(state, "OK")}

@@ -103,3 +103,8 @@ def _count_word(n: int) -> str:
 
 
 # ------------------------------------------------------------------------------ loading
+
+
+def wrap_name(name: Any) -> str:
+    """A joint name that may wrap after its underscores (long URDF names in narrow columns)."""
+    return str(name).replace("_", "_\u200b")

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 
 import numpy as np
-from .fmt import DASH, RPM_PER_RAD_S, fmt_fixed, fmt_pct, fmt_sci, fmt_tf
+from .fmt import DASH, RPM_PER_RAD_S, fmt_fixed, fmt_pct, fmt_sci, fmt_tf, wrap_name
 from .load import Trajectory
 
 
@@ -61,7 +61,7 @@ def recheck_case(case: dict, opt: Trajectory, init: Trajectory | None,
               and d_tau <= tol["ratio_abs"] and d_qd <= tol["ratio_abs"]
               and d_ang <= tol["angle_deg"] and d_rate <= tol["rate_rel"])
         all_ok &= ok
-        rows.append({"joint": jt["name"], "af_reported": fmt_sci(case["af_optimal"][j]),
+        rows.append({"joint": wrap_name(jt["name"]), "af_reported": fmt_sci(case["af_optimal"][j]),
                      "af_csv": fmt_sci(af[j]), "d_af": fmt_pct(d_af, 3),
                      "d_af0": fmt_pct(d_af0, 3) if d_af0 is not None else DASH,
                      "d_tau": fmt_fixed(100 * d_tau, 3), "d_qd": fmt_fixed(100 * d_qd, 3),

@@ -7,7 +7,6 @@ import datetime as _dt
 import importlib.metadata
 import math
 from pathlib import Path
-from typing import Any
 
 import matplotlib
 from markupsafe import Markup
@@ -15,7 +14,7 @@ from markupsafe import Markup
 matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
-from .fmt import DASH, NBSP, _b_label, _bad, _count_word, fmt_days, fmt_fixed, fmt_g, fmt_hours, fmt_int, fmt_pct, fmt_sci, fmt_tf  # noqa: E402
+from .fmt import DASH, NBSP, _b_label, wrap_name, _bad, _count_word, fmt_days, fmt_fixed, fmt_g, fmt_hours, fmt_int, fmt_pct, fmt_sci, fmt_tf  # noqa: E402
 from .load import ReportError, _check_csvs_exist, _csv_path, load_trajectory  # noqa: E402
 from altplan.results import TIE_TOLERANCE  # noqa: E402
 from motion.limits import JOINT_LIMITS  # noqa: E402
@@ -157,11 +156,6 @@ def _limit_rows(c: dict, joints: list[dict]) -> list[dict]:
     return rows
 
 
-def wrap_name(name: Any) -> str:
-    """A joint name that may wrap after its underscores (long URDF names in narrow columns)."""
-    return str(name).replace("_", "_\u200b")
-
-
 def _vec(v, digits: int = 4) -> str:
     return "(" + ", ".join(fmt_g(x, digits) for x in v) + ")"
 
@@ -250,7 +244,8 @@ def _inputs_view(res: dict) -> dict:
             ("Test duty", fmt_g(rel["duty_h_per_day"]) + NBSP + "h/day"),
         ],
         "motion": [
-            ("B-spline control points per joint m", _list_g(mot.get("control_points"))),
+            ("B-spline control points per joint m", _m_text(mot.get("control_points"),
+                                                             res["cases"])),
             ("B-spline order k", fmt_g(mot.get("spline_order"))),
             ("Optimizer sampling step Δt", DASH if mot.get("dt_s") is None
              else fmt_g(1000 * float(mot["dt_s"])) + NBSP + "ms"),
@@ -267,6 +262,14 @@ def _inputs_view(res: dict) -> dict:
             "source": "the URDF as parsed by Drake; what the model leaves out"}
            for note in robot.get("model_notes") or []],
     }
+
+
+def _m_text(m, cases: list[dict]) -> str:
+    """The study's m; ``0`` is ``auto`` (altplan.schema.AUTO): then the m the cases used."""
+    if m not in ([0], 0):
+        return _list_g(m)
+    used = sorted({int(c["control_points"]) for c in cases if c.get("control_points")})
+    return "auto (chosen per case" + (": m = " + ", ".join(map(str, used)) if used else "") + ")"
 
 
 def _list_g(v) -> str:
