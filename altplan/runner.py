@@ -31,7 +31,8 @@ from .execute import Stopped, stop_signals, workers
 from .lock import OutdirLock
 from .publish import Names, publish
 from .resume import Partial
-from .study import MIN_SAMPLES, Study, StudyError, build_robot, load_study, on_grid, sha256
+from .schema import MIN_SAMPLES, on_grid
+from .study import Study, StudyError, build_robot, load_study, sha256
 from .tasks import zero_failure_hours
 
 

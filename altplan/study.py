@@ -27,8 +27,8 @@ from motion.drake_model import (RobotModelError, build_plant, chain_from_plant, 
 from motion.robot import RPM_TO_RAD_S, FixedBody, Joint, Robot, ScrewChain
 
 from . import packages, workcell
-from .schema import (LIMIT_FIELDS, MIN_SAMPLES, JointSpec, RobotFile, RobotRef,  # noqa: F401
-                     ScrewTableRobot, Study, UrdfRobot, on_grid)
+from .robotfile import LIMIT_FIELDS, RobotFile, ScrewTableRobot, UrdfRobot
+from .schema import JointSpec, RobotRef, Study
 
 
 class StudyError(ValueError):

@@ -1,0 +1,251 @@
+"""The robot file as pydantic models (``robots/NAME.yaml``): bodies, payload, screw-table or
+URDF robot, joints' limits and gearboxes, assumptions; the types the study's models share.
+:mod:`altplan.schema` builds the study on them.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from motion.robot import RigidBody
+from motion.spatial import transform
+
+Pos = Annotated[float, Field(gt=0)]
+Fraction = Annotated[float, Field(gt=0, lt=1)]
+Vec3 = tuple[float, float, float]
+Matrix3 = tuple[Vec3, Vec3, Vec3]
+IDENTITY: Matrix3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+PAYLOAD_FIELDS = "{parent_link, p_m, R, mass_kg, com_m, inertia_kgm2}"
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class Inertia(_Model):
+    """Inertia tensor entries about the CoM (Table 2's Ixy, Ixz, Iyz are off-diagonal entries)."""
+
+    Ixx: float
+    Ixy: float
+    Ixz: float
+    Iyy: float
+    Iyz: float
+    Izz: float
+
+
+def _rotation(R):
+    R_ = np.asarray(R, dtype=float)
+    if not (np.allclose(R_ @ R_.T, np.eye(3), atol=1e-6) and np.linalg.det(R_) > 0):
+        raise ValueError("must be a rotation matrix (orthonormal rows, determinant +1)")
+    return R
+
+
+class Body(_Model):
+    mass_kg: Pos
+    com_m: Vec3
+    inertia_kgm2: Inertia | Matrix3 = Field(
+        description="about the CoM, in the body's axes: {Ixx, Ixy, Ixz, Iyy, Iyz, Izz} or a "
+                    "symmetric 3x3 matrix")
+
+    @field_validator("inertia_kgm2")
+    @classmethod
+    def _symmetric(cls, I):
+        if isinstance(I, tuple) and not np.allclose(np.asarray(I), np.asarray(I).T,
+                                                    rtol=1e-9, atol=1e-12):
+            raise ValueError("must be symmetric (I[i][j] = I[j][i])")
+        return I
+
+    def rigid_body(self) -> RigidBody:
+        I = self.inertia_kgm2
+        if isinstance(I, Inertia):
+            return RigidBody.from_products(self.mass_kg, self.com_m, I.Ixx, I.Iyy, I.Izz,
+                                           I.Ixy, I.Ixz, I.Iyz)
+        return RigidBody(float(self.mass_kg), tuple(map(float, self.com_m)),
+                         tuple(tuple(map(float, r)) for r in I))
+
+
+class Link(Body):
+    """One row of the paper's Tables 1-2: home transform in the previous link, screw, inertia."""
+
+    R: Matrix3
+    p_m: Vec3
+    screw: tuple[float, float, float, float, float, float]
+
+    _R = field_validator("R")(_rotation)
+
+    @field_validator("screw")
+    @classmethod
+    def _revolute(cls, S):
+        w = np.asarray(S[:3], dtype=float)
+        if not np.isclose(np.linalg.norm(w), 1.0, atol=1e-9) or abs(np.dot(w, S[3:])) > 1e-9:
+            raise ValueError("must be a revolute screw (w, v) with |w| = 1 and w . v = 0")
+        return S
+
+    @property
+    def M(self) -> np.ndarray:
+        return transform(np.asarray(self.R, float), np.asarray(self.p_m, float))
+
+
+def _positive3(v):
+    if not all(x > 0 for x in v):
+        raise ValueError(f"{list(v)}: every size must be > 0 m")
+    return v
+
+
+class Shape(_Model):
+    """The payload's collision shape, centred at its CoM with the payload frame's axes: give
+    exactly one of ``box_m`` (edge lengths) and ``sphere_m`` (radius)."""
+
+    box_m: Vec3 | None = None
+    sphere_m: Pos | None = None
+
+    _box = field_validator("box_m")(lambda v: v if v is None else _positive3(v))
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.box_m is None) == (self.sphere_m is None):
+            raise ValueError("give exactly one of box_m: [sx, sy, sz] and sphere_m: r")
+        return self
+
+
+class Payload(Body):
+    """The test payload, rigidly mounted: ``p_m``/``R`` place its frame in the parent link's
+    frame; ``com_m`` and ``inertia_kgm2`` are in the payload frame."""
+
+    parent_link: int | str = Field(description="screw table: link number (1 = first moving "
+                                               "link); URDF: the name of any link, e.g. tool0")
+    p_m: Vec3 = (0.0, 0.0, 0.0)
+    R: Matrix3 = IDENTITY
+    shape: Shape | None = Field(default=None, description="collision shape for the clearance "
+                                                          "checks (URDF robots)")
+
+    _R = field_validator("R")(_rotation)
+
+    @property
+    def M(self) -> np.ndarray:
+        return transform(np.asarray(self.R, float), np.asarray(self.p_m, float))
+
+
+def _no_payload_kg(data):
+    if isinstance(data, dict) and "payload_kg" in data:
+        raise ValueError(f"payload_kg: removed, it changed no torque; give the payload as "
+                         f"robot.payload: {PAYLOAD_FIELDS}")
+    return data
+
+
+class ScrewTableRobot(_Model):
+    source: Literal["screw_table"]
+    name: str
+    gravity_m_s2: Pos = 9.81
+    links: list[Link] = Field(min_length=1)
+    payload: Payload | None = None
+
+    _kg = model_validator(mode="before")(_no_payload_kg)
+
+    @model_validator(mode="after")
+    def _payload_parent(self):
+        p = self.payload
+        if p and (not isinstance(p.parent_link, int) or not 1 <= p.parent_link <= len(self.links)):
+            raise ValueError(f"payload.parent_link: {p.parent_link!r} but the robot has links "
+                             f"1..{len(self.links)}; give a link number")
+        return self
+
+    @property
+    def dof(self) -> int:
+        return len(self.links)
+
+
+class UrdfRobot(_Model):
+    source: Literal["urdf"]
+    name: str
+    urdf: str = Field(description="path of the URDF, relative to the file that names it")
+    gravity_m_s2: Pos = 9.81
+    payload: Payload | None = None
+    locked_joints: dict[str, float] = Field(
+        default_factory=dict, description="URDF joints welded for the test: revolute in deg, "
+                                          "prismatic in m; a <mimic> joint must be locked too")
+    srdf: str | None = Field(default=None, description="SRDF whose disable_collisions pairs "
+                                                       "are not checked, relative like urdf")
+
+    _kg = model_validator(mode="before")(_no_payload_kg)
+
+
+RobotSpec = Annotated[Union[ScrewTableRobot, UrdfRobot], Field(discriminator="source")]
+
+
+class Gearbox(_Model):
+    """A joint's reducer as its catalogue rates it (Eqs. 7-10 use the first six figures)."""
+
+    type: str = ""
+    source: str = Field("", description="where the figures come from (catalogue, page)")
+    rated_torque_Nm: Pos
+    rated_speed_rpm: Pos = Field(description="rated output speed")
+    alpha: Pos = Field(3.0, description="life exponent of Eq. 8: 3 ball, 10/3 roller")
+    life_h: Pos = Field(description="rated life at rated torque and speed (B_100p)")
+    life_p: Fraction = Field(0.10, description="failure fraction of life_h: 0.10 for L10/B10")
+    weibull_beta: Pos
+    peak_torque_Nm: Pos | None = Field(
+        None, description="allowable start/stop (repeated peak) torque: caps the motion")
+    momentary_torque_Nm: Pos | None = Field(
+        None, description="momentary maximum: must never occur in a test cycle")
+    avg_torque_max_Nm: Pos | None = Field(
+        None, description="limit for the average (equivalent, Eq. 8) torque")
+    avg_speed_max_rpm: Pos | None = Field(None, description="limit for the average output speed")
+
+    @model_validator(mode="after")
+    def _order(self):
+        if self.peak_torque_Nm is not None and self.peak_torque_Nm < self.rated_torque_Nm:
+            raise ValueError(f"peak_torque_Nm: {self.peak_torque_Nm:g} is below rated_torque_Nm "
+                             f"{self.rated_torque_Nm:g}; give the catalogue's start/stop torque")
+        if (self.momentary_torque_Nm is not None and self.peak_torque_Nm is not None
+                and self.momentary_torque_Nm < self.peak_torque_Nm):
+            raise ValueError(f"momentary_torque_Nm: {self.momentary_torque_Nm:g} is below "
+                             f"peak_torque_Nm {self.peak_torque_Nm:g}")
+        return self
+
+
+LIMIT_FIELDS = ("q_min_deg", "q_max_deg", "qd_max_rpm", "tau_max_Nm")
+
+
+class RobotJoint(_Model):
+    """A joint in a robot file: its name, limits (URDF: optional, read from <limit>), gearbox."""
+
+    name: str = Field(min_length=1)
+    q_min_deg: float | None = None
+    q_max_deg: float | None = None
+    qd_max_rpm: Pos | None = None
+    tau_max_Nm: Pos | None = None
+    gearbox: Gearbox | None = None
+
+    @model_validator(mode="after")
+    def _range(self):
+        if None not in (self.q_min_deg, self.q_max_deg) and not self.q_min_deg < self.q_max_deg:
+            raise ValueError(f"q_min_deg: {self.q_min_deg} must be below q_max_deg "
+                             f"{self.q_max_deg}")
+        return self
+
+
+class Assumption(_Model):
+    item: str
+    value: str
+    source: str
+
+
+class RobotFile(_Model):
+    """``robots/NAME.yaml``: one robot, its joints' limits and gearboxes, and their sources."""
+
+    description: str = ""
+    robot: RobotSpec
+    joints: list[RobotJoint] = Field(min_length=1)
+    assumptions: list[Assumption] = []
+
+    @model_validator(mode="after")
+    def _unique(self):
+        names = [j.name for j in self.joints]
+        dup = sorted({x for x in names if names.count(x) > 1})
+        if dup:
+            raise ValueError(f"joints: {', '.join(dup)} listed more than once; list each joint once")
+        return self
