@@ -116,8 +116,11 @@ def test_every_key_of_the_docs_is_written(both):
     if not doc["inputs"]["assumptions"]:  # planar2 lists none: no item/value/source entries
         documented -= {"item", "value"}
     if not doc["inputs"]["workcell"]["checked"]:  # planar2 has no collision geometry
-        documented -= {"box_m", "ignored", "pair", "pairs", "pairs_checked", "payload_shape"}
+        documented -= {"box_m", "ignored", "pair", "pairs", "pairs_checked", "payload_shape",
+                       "class", "min_m", "t_s"}  # the last three: clearance_by_class entries
         assert doc["inputs"]["workcell"]["why"]
+    if all(c["closest_together"] is None for c in doc["cases"]):  # found: not searched together
+        documented -= {"ratio", "apart"}
     if doc["inputs"]["motion"]["cycle_time_search"] is None:  # a list of cycle times
         documented -= {"min_s", "max_s", "resolution_s", "coarse_points", "method"}
     missing = documented - _all_keys(doc)
