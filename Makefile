@@ -23,8 +23,17 @@ test-all: install
 report: install
 	.venv/bin/altplan run studies/yoo2020.yaml -o reports/yoo2020 --objective both --jobs $(JOBS)
 
+# Every figure of docs/benchmarks.md, each appended under its commit, date and core count
+# (benchmarks/record.py). Hours on 2 cores: the robustness runs alone take most of them.
+BENCH_OUT ?= docs/benchmarks.md
 bench: install
-	$(PY) benchmarks/bench_paper.py
+	$(PY) benchmarks/bench_paper.py --jobs $(JOBS) --out $(BENCH_OUT)
+	$(PY) benchmarks/bench_solvers.py --out $(BENCH_OUT)
+	$(PY) benchmarks/bench_collision.py --out $(BENCH_OUT)
+	$(PY) benchmarks/bench_parallel.py --out $(BENCH_OUT)
+	$(PY) benchmarks/bench_issue_cases.py --jobs $(JOBS) --out $(BENCH_OUT)
+	$(PY) benchmarks/bench_robustness.py --seed 1 --cases 40 --jobs $(JOBS) --out $(BENCH_OUT)
+	$(PY) benchmarks/bench_robustness.py --seed 2 --cases 40 --jobs $(JOBS) --out $(BENCH_OUT)
 
 clean:
 	rm -rf .venv reports

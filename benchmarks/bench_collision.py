@@ -29,6 +29,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 from altplan.study import build_robot, load_study  # noqa: E402
 from fk_clearance import read_stl  # noqa: E402
 from motion.collision import robot_scene  # noqa: E402
+from record import recorded  # noqa: E402
 
 
 def _obj(stl: Path, out: Path) -> None:
@@ -71,7 +72,13 @@ def drake_scene(study, robot, tmp: Path):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--configs", type=int, default=300)
+    ap.add_argument("--out", help="also append the output to this Markdown file (stamped)")
     a = ap.parse_args()
+    with recorded(a.out, "Clearance queries, Coal against Drake (bench_collision.py)"):
+        _compare(a)
+
+
+def _compare(a) -> None:
     study = load_study(ROOT / "studies" / "ur5_payload.yaml")
     robot = build_robot(study)
     scene = robot_scene(robot)

@@ -14,18 +14,16 @@ in ``make test-all`` (tests/test_vendor_auto.py): the others take 13-35 min each
 from __future__ import annotations
 
 import argparse
-import os
-import subprocess
 import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
-from datetime import date
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_robustness import run_case  # noqa: E402
+from record import append  # noqa: E402
 
 CASES = ["ur5_4kg_auto", "ur10_10kg_auto", "panda_1p5kg_auto", "ur5_bare_auto"]
 
@@ -57,11 +55,7 @@ def main(argv=None) -> int:
     lines += [line(r) for r in rows]
     print("\n".join(lines))
     if a.out:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                                capture_output=True, text=True).stdout.strip()
-        with open(a.out, "a") as f:
-            f.write(f"\n### Issue 15's four cases (commit {commit}, {date.today()}, "
-                    f"{os.cpu_count()} cores, --jobs {a.jobs})\n\n" + "\n".join(lines) + "\n")
+        append(a.out, f"Issue 15's four cases, --jobs {a.jobs}", lines)
     return 0
 
 

@@ -31,6 +31,7 @@ from motion.load import LoadEval, LoadModel  # noqa: E402
 from motion.objective import Equalize, Shortest  # noqa: E402
 from motion.solver import solve  # noqa: E402
 from motion.trajectory import SplineMotion  # noqa: E402
+from record import recorded  # noqa: E402
 
 STUDY = str(ROOT / "studies" / "yoo2020.yaml")
 TABLE5_S = {2: 449, 3: 324, 4: 511, 5: 704, 6: 1458, 7: 1918, 8: 3207, 9: 3054, 10: 3886}
@@ -134,17 +135,21 @@ def main() -> None:
     p.add_argument("--objectives", default="equalize,shortest")
     p.add_argument("--control-points", type=int, default=None, help="override the study's m")
     p.add_argument("--no-baseline", action="store_true", help="skip the finite-difference baseline")
+    p.add_argument("--out", help="also append the output to this Markdown file (stamped)")
     args = p.parse_args()
     times = [float(t) for t in args.times.split(",")]
     m = args.control_points or load_study(STUDY).motion.control_points
-    print(f"altplan benchmark: {STUDY}, jobs = {args.jobs}, cores = {os.cpu_count()}, m = {m}")
-    for objective in args.objectives.split(","):
-        wall, cases = _sweep(objective, times, args.jobs, args.control_points)
-        _print_sweep(objective, wall, cases, m)
-    if not args.no_baseline:
-        print("\n== exact forward-mode gradients vs finite-difference Drake baseline (same machine)")
-        for t in (2.0, 3.0):
-            print("\n".join(_baseline(t)), flush=True)
+    with recorded(args.out, "The paper study, Tables 5 and 7 (bench_paper.py)"):
+        print(f"altplan benchmark: {STUDY}, jobs = {args.jobs}, cores = {os.cpu_count()}, "
+              f"m = {m}")
+        for objective in args.objectives.split(","):
+            wall, cases = _sweep(objective, times, args.jobs, args.control_points)
+            _print_sweep(objective, wall, cases, m)
+        if not args.no_baseline:
+            print("\n== exact forward-mode gradients vs finite-difference Drake baseline "
+                  "(same machine)")
+            for t in (2.0, 3.0):
+                print("\n".join(_baseline(t)), flush=True)
 
 
 if __name__ == "__main__":

@@ -27,6 +27,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from record import recorded  # noqa: E402
+
 
 def _run(study: str, out: Path, jobs: int, a) -> tuple[float, list]:
     cmd = [sys.executable, "-m", "altplan.cli", "run", study, "-o", str(out), "--no-pdf",
@@ -71,15 +73,17 @@ def main() -> None:
     ap.add_argument("--objective", default=None, help="default: the study's objectives")
     ap.add_argument("--cycle-times", default="")
     ap.add_argument("--scheduler", default=None)
+    ap.add_argument("--out", help="also append the output to this Markdown file (stamped)")
     a = ap.parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        w1, n1 = _run(a.study, Path(tmp) / "one", 1, a)
-        w2, n2 = _run(a.study, Path(tmp) / "two", 2, a)
-    print(f"{a.study}, objective {a.objective or 'the study'}'s, cycle times "
-          f"{a.cycle_times or 'the study'}'s: {len(n1)} cases")
-    print(f"1 worker: {w1:.1f} s; 2 workers: {w2:.1f} s; speed-up {w1 / w2:.2f}x; "
-          f"same numbers: {n1 == n2}")
-    _split(a.study, 2.0)
+    with recorded(a.out, "Workers: one against two (bench_parallel.py)"):
+        with tempfile.TemporaryDirectory() as tmp:
+            w1, n1 = _run(a.study, Path(tmp) / "one", 1, a)
+            w2, n2 = _run(a.study, Path(tmp) / "two", 2, a)
+        print(f"{a.study}, objective {a.objective or 'the study'}'s, cycle times "
+              f"{a.cycle_times or 'the study'}'s: {len(n1)} cases")
+        print(f"1 worker: {w1:.1f} s; 2 workers: {w2:.1f} s; speed-up {w1 / w2:.2f}x; "
+              f"same numbers: {n1 == n2}")
+        _split(a.study, 2.0)
 
 
 if __name__ == "__main__":

@@ -22,13 +22,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import subprocess
 import sys
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
-from datetime import date
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +39,7 @@ from altplan import packages  # noqa: E402
 from altplan.study import StudyError, build_robot, load_study, poses_rad  # noqa: E402
 from motion import urdf as urdf_io  # noqa: E402
 from motion.pin_dynamics import PinocchioDynamics  # noqa: E402
+from record import append  # noqa: E402
 
 STEEL_KG_M3 = 7850.0
 ROBOTS = {  # robot file, flange link, rated payload [kg] (makers' data sheets)
@@ -216,12 +215,8 @@ def main(argv=None) -> int:
     print("\n".join(lines))
     (folder / "rows.json").write_text(json.dumps(rows, indent=1))
     if a.out:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                                capture_output=True, text=True).stdout.strip()
-        with open(a.out, "a") as f:
-            f.write(f"\n### Robustness, seed {a.seed}, {a.cases} cases (commit {commit}, "
-                    f"{date.today()}, {os.cpu_count()} cores, --jobs {a.jobs})\n\n")
-            f.write("\n".join(f"- {x}" for x in lines) + "\n")
+        append(a.out, f"Robustness, seed {a.seed}, {a.cases} cases, --jobs {a.jobs}",
+               [f"- {x}" for x in lines])
     return 0
 
 

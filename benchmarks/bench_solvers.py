@@ -32,6 +32,7 @@ from motion.relaxations import Reach  # noqa: E402
 from motion.ranges import reachable  # noqa: E402
 from motion.solver import solve, verify  # noqa: E402
 from motion.trajectory import SplineMotion  # noqa: E402
+from record import recorded  # noqa: E402
 
 STUDIES = ["yoo2020.yaml", "yoo2020_f2.yaml", "ur5_payload.yaml", "panda_payload.yaml"]
 SOLVERS = ("slsqp", "snopt", "ipopt")
@@ -47,8 +48,14 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--studies", default=",".join(STUDIES))
     p.add_argument("--t-f", type=float, default=2.0)
+    p.add_argument("--out", help="also append the output to this Markdown file (stamped)")
     args = p.parse_args()
     logging.getLogger("drake").setLevel(logging.ERROR)  # IPOPT's iteration-limit hints
+    with recorded(args.out, "Solvers on the shipped studies (bench_solvers.py)"):
+        _table(args)
+
+
+def _table(args) -> None:
     print(f"{'robot':<20} {'problem':<9} {'solver':<6} {'calls':>6} {'wall_s':>7} "
           f"{'AF':>9} {'CV_%':>8} {'feas':>4}  status")
     for name in args.studies.split(","):
