@@ -14,6 +14,7 @@ import numpy as np
 import reliability.testplan as tp
 from motion.control_points import AUTO_CONTROL_POINTS, design_auto
 from motion.objective import Safeguards
+from motion.problem import Problem
 from motion.ranges import JointRanges, reach_joint, witnessed
 from motion.solver import sample_motion
 from motion.testmode import Design, add_ranges, design, improve_from, range_starts, seeded
@@ -54,25 +55,44 @@ def safeguards(study: Study) -> Safeguards:
     return Safeguards(study.per_joint("torque_margin"), None if np.all(np.isinf(rate)) else rate)
 
 
-def _case(study_path: str, t_f_s: float, control_points: int | None = None, start: int = 0):
-    """Study, robot and spline motion of one case, rebuilt in a worker process."""
-    study = load_study(study_path)
+def problem(study: Study) -> Problem:
+    """The study's :class:`motion.problem.Problem`: robot, T_n (Eq. 7), safeguards, grid."""
+    return Problem(build_robot(study), zero_failure_hours(study), safeguards(study),
+                   study.motion.dt_s)
+
+
+# Per worker process: bundle digest (or study path) -> (study, problem), built once; a bundle's
+# files never change under its digest, so neither can what is built from them.
+_PROBLEMS: dict[str, tuple[Study, Problem]] = {}
+
+
+def _loaded(study_path: str, key: str | None) -> tuple[Study, Problem]:
+    if key is None:
+        study = load_study(study_path)
+        return study, problem(study)
+    if key not in _PROBLEMS:
+        _PROBLEMS[key] = _loaded(study_path, None)
+    return _PROBLEMS[key]
+
+
+def _case(study_path: str, t_f_s: float, control_points: int | None = None, start: int = 0,
+          key: str | None = None):
+    """Study, problem and spline motion of one case in a worker process (study and problem
+    built once per ``key``, a bundle's digest; None: loaded afresh)."""
+    study, p = _loaded(study_path, key)
     q0, qf = poses_rad(study)
-    robot = build_robot(study)
     m = control_points if control_points is not None else study.motion.control_points_list()[0]
     motion = SplineMotion(q0, qf, t_f_s, AUTO_CONTROL_POINTS[0] if m == AUTO else m,
                           study.motion.spline_order)
-    return study, robot, seeded(robot, motion, start)
+    return study, p, seeded(p.robot, motion, start)
 
 
-def _design(study, robot, motion, objectives: list[str], ranges: bool | None = None,
+def _design(p: Problem, motion, objectives: list[str], ranges: bool | None = None,
             auto: bool = False) -> Design:
     """One case's design; ``auto``: the tool chooses m (:func:`design_auto`)."""
     if auto:
-        return design_auto(robot, motion, objectives, zero_failure_hours(study),
-                           safeguards(study), study.motion.dt_s, ranges=ranges)[0]
-    return design(robot, motion, objectives, zero_failure_hours(study), safeguards(study),
-                  study.motion.dt_s, ranges=ranges)
+        return design_auto(p, motion, objectives, ranges=ranges)[0]
+    return design(p, motion, objectives, ranges=ranges)
 
 
 def _kept(motion: SplineMotion, d: Design) -> SplineMotion:
@@ -83,9 +103,9 @@ def _kept(motion: SplineMotion, d: Design) -> SplineMotion:
 def design_case(study_path: str, t_f_s: float, objectives: list[str],
             control_points: int | None = None, ranges: bool = False) -> Design:
     """One cycle time's design from a study file (the benchmarks' entry point)."""
-    study, robot, motion = _case(study_path, t_f_s, control_points)
+    study, p, motion = _case(study_path, t_f_s, control_points)
     auto = (control_points or study.motion.control_points_list()[0]) == AUTO
-    return _design(study, robot, motion, objectives, True if ranges else None, auto)
+    return _design(p, motion, objectives, True if ranges else None, auto)
 
 
 def design_task(bundle: Bundle, p: Point, objectives: list[str], ranges: bool | None, starts=()):
@@ -93,49 +113,45 @@ def design_task(bundle: Bundle, p: Point, objectives: list[str], ranges: bool | 
     ``shortest`` is tried from ``starts`` too (a searched cycle time: its neighbours' optima).
     Returns the design and its 1 ms CSVs as bytes (formatted here, in parallel, so that the
     driver takes no CPU from the workers, which may also be remote)."""
-    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
-    d = _design(study, robot, motion, objectives, ranges, p.m == AUTO)
+    _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
+    d = _design(prob, motion, objectives, ranges, p.m == AUTO)
     kept = _kept(motion, d)
     if starts:
-        improve_from(robot, kept, zero_failure_hours(study), safeguards(study),
-                     study.motion.dt_s, d, [(name, _as(kept, x)) for name, x in starts])
-    files = csv_files(robot, kept, d, objectives)
-    files["initial"] = csv_bytes(robot, kept, kept.initial_x())  # the m kept
+        improve_from(prob, kept, d, [(name, _as(kept, x)) for name, x in starts])
+    files = csv_files(prob.robot, kept, d, objectives)
+    files["initial"] = csv_bytes(prob.robot, kept, kept.initial_x())  # the m kept
     return TaskResult(d, files=files)
 
 
 def neighbour_task(bundle: Bundle, p: Point, d: Design, starts: list):
     """A later pass of one case: ``shortest`` from the neighbouring cycle times' optima."""
-    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
     motion = _kept(motion, d)
     starts = [(name, _as(motion, x)) for name, x in starts]
-    changed = improve_from(robot, motion, zero_failure_hours(study), safeguards(study),
-                           study.motion.dt_s, d, starts)
-    return TaskResult(d, changed=changed, files=csv_files(robot, motion, d, ("shortest",))
+    changed = improve_from(prob, motion, d, starts)
+    return TaskResult(d, changed=changed, files=csv_files(prob.robot, motion, d, ("shortest",))
                       if changed else {})
 
 
 def reach_task(bundle: Bundle, p: Point, d: Design, j: int, sense: float, base):
     """One joint's maximum or minimum for the bound of a searched series' best case, from the
     design's modes; ``base``: the ranges so far (None: the maxima, which go first)."""
-    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
     motion = _kept(motion, d)
     starts = range_starts(motion, d)
-    ranges = copy.deepcopy(base) if base is not None else witnessed(
-        robot, motion, safeguards(study), starts)
-    reach_joint(robot, motion, zero_failure_hours(study), safeguards(study), study.motion.dt_s,
-                j, sense, starts, ranges, af_initial=d.cases[next(iter(d.cases))].af_initial)
+    ranges = copy.deepcopy(base) if base is not None else witnessed(prob, motion, starts)
+    reach_joint(prob, motion, j, sense, starts, ranges,
+                af_initial=d.cases[next(iter(d.cases))].af_initial)
     return TaskResult(ranges=ranges)
 
 
 def bound_task(bundle: Bundle, p: Point, d: Design, ranges):
     """The joints' ranges (the bound) of a searched series' best case, and max-min routes
     from the motions that maximise each joint (:func:`motion.testmode.add_ranges`)."""
-    study, robot, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start)
+    _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
     motion = _kept(motion, d)
-    changed = add_ranges(robot, motion, zero_failure_hours(study), safeguards(study),
-                         study.motion.dt_s, d, ranges=ranges)
-    return TaskResult(d, changed=changed, files=csv_files(robot, motion, d, ("shortest",))
+    changed = add_ranges(prob, motion, d, ranges=ranges)
+    return TaskResult(d, changed=changed, files=csv_files(prob.robot, motion, d, ("shortest",))
                       if changed else {})
 
 

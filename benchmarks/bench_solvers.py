@@ -28,6 +28,7 @@ from altplan.study import build_robot, load_study, poses_rad  # noqa: E402
 from motion.drake_solvers import solve_drake  # noqa: E402
 from motion.load import LoadModel  # noqa: E402
 from motion.objective import Equalize, Shortest  # noqa: E402
+from motion.problem import Problem  # noqa: E402
 from motion.relaxations import Reach  # noqa: E402
 from motion.ranges import reachable  # noqa: E402
 from motion.solver import solve, verify  # noqa: E402
@@ -68,7 +69,7 @@ def _table(args) -> None:
         check = dict(torque_margin=guards.torque_margin,
                      torque_rate_max_Nm_s=guards.torque_rate_max_Nm_s, drake=False)
         x_eq = solve(Equalize(load, T_n, guards), motion.initial_x()).x
-        j = reachable(robot, motion, T_n, guards, dt, [motion.initial_x()],
+        j = reachable(Problem(robot, T_n, guards, dt), motion, [motion.initial_x()],
                       perturbed=0).level_bound(T_n)[1]
         problems = [("equalize", Equalize, motion.initial_x()), ("shortest", Shortest, x_eq),
                     (f"reach J{j + 1}", Reach.of(j, 1.0), motion.initial_x())]

@@ -25,10 +25,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from .objective import Equalize, Safeguards, Shortest
+from .objective import Equalize, Shortest
+from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
-from .ranges import _check as ranges_check
-from .solver import MAXITER, drake_checked, optimize, verify
+from .solver import MAXITER, drake_checked
 from .testmode import (Design, Route, _found, _keep_if_better, _level, _with_totals, add_ranges,
                        design, improve_from, range_starts)
 from .trajectory import SplineMotion
@@ -82,9 +82,8 @@ def _all_found(d: Design) -> bool:
     return all(_found(c) for c in d.cases.values())
 
 
-def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safeguards,
-                dt_s: float, *, ranges: bool | None = None, seed: int = 0,
-                sequence=AUTO_CONTROL_POINTS) -> tuple[Design, SplineMotion, list[Trial]]:
+def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None = None,
+                seed: int = 0, sequence=AUTO_CONTROL_POINTS) -> tuple[Design, SplineMotion, list[Trial]]:
     """The design of one case with m chosen along ``sequence``; returns the design kept, its
     motion (its m) and every m tried. ``ranges`` as for :func:`motion.testmode.design`,
     computed once, at the m kept."""
@@ -96,17 +95,15 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
         if best is not None and _all_found(best):
             if m > CLIMB_MAX_M:
                 break
-            d, wall = _climb(robot, best, best_motion, mo, T_n_h, safeguards, dt_s, cap)
+            d, wall = _climb(p, best, best_motion, mo, cap)
             if d is None:
                 tried.append(Trial(m, {"shortest": "no higher common level"}, None, wall))
                 break
         else:  # the quick route set: a stall is answered by more m, not more starts
-            d = design(robot, mo, objectives, T_n_h, safeguards, dt_s, ranges=False, seed=seed,
-                       quick=True, maxiter=cap)
+            d = design(p, mo, objectives, ranges=False, seed=seed, quick=True, maxiter=cap)
             if best is not None:  # also from the previous m's modes: the same curves here
-                improve_from(robot, mo, T_n_h, safeguards, dt_s, d,
-                             _carried(best, best_motion, mo), cap)
-                _equalize_from(robot, mo, T_n_h, safeguards, dt_s, d, best, best_motion, cap)
+                improve_from(p, mo, d, _carried(best, best_motion, mo), cap)
+                _equalize_from(p, mo, d, best, best_motion, cap)
         tried.append(_trial(m, d))
         gain = _gain(d, best)
         # nothing found anywhere: the highest m tried is shown (its ranges contain the lower
@@ -119,19 +116,17 @@ def design_auto(robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safe
     if ranges or (ranges is None and "shortest" in objectives):
         # only what decides (motion.ranges.reachable, lazy): the bound, and for a case not
         # found the minima until the ranges overlap or the deciding extremes were searched
-        add_ranges(robot, best_motion, T_n_h, safeguards, dt_s, best, seed=seed,
-                   minima=not _all_found(best),
+        add_ranges(p, best_motion, best, seed=seed, minima=not _all_found(best),
                    perturbed=PERTURBED_STARTS if best_motion.m <= CLIMB_MAX_M else 0,
                    maxiter=_maxiter(best_motion.m, sequence),
                    lazy=True)
         if not _all_found(best):
-            _together(robot, best_motion, T_n_h, safeguards, dt_s, best)
+            _together(p, best_motion, best)
     best.m, best.m_tried = best_motion.m, tried
     # "initial" is the uniform motion of the m kept, as its CSV (altplan.tasks) shows: a mode
     # carried up from a lower m still bears that m's (the UR10 + 10 kg report's re-check
     # flagged a 94 % difference in the initial AF)
-    af0 = verify(robot, best_motion, best_motion.initial_x(),
-                 **ranges_check(safeguards, best_motion.n)).af
+    af0 = p.verify(best_motion, best_motion.initial_x()).af
     best.cases = {k: replace(c, af_initial=af0) for k, c in best.cases.items()}
     return best, best_motion, tried
 
@@ -160,80 +155,77 @@ def _better(d: Design, prev: Design) -> bool:
     return a[0] > b[0] or (a[0] == b[0] and a[1] > b[1] * (1 + 1e-6))
 
 
-def _climb(robot, prev: Design, coarse: SplineMotion, fine: SplineMotion, T_n_h, safeguards,
-           dt_s, maxiter: int = MAXITER) -> tuple[Design | None, float]:
+def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
+           maxiter: int = MAXITER) -> tuple[Design | None, float]:
     """``prev`` (every objective found) carried to ``fine`` unchanged, and ``shortest`` tried
     from its optimum there (only the extra freedom can change it); None if it gained nothing;
     and the solve's wall time."""
     cases = {}
     for name, c in prev.cases.items():
         x = fine.carry(coarse, c.x)
-        cases[name] = replace(c, x=x, verification=verify(robot, fine, x,
-                                                          **ranges_check(safeguards, fine.n)))
+        cases[name] = replace(c, x=x, verification=p.verify(fine, x))
     routes = {k: list(v) for k, v in prev.routes.items()}
     chosen = dict(prev.chosen)
     sh = cases.get("shortest")
     if sh is None:
         return None, 0.0
-    c = optimize(robot, fine, [Shortest], T_n_h, safeguards, x0=sh.x, dt_s=dt_s,
-                 verify_drake=False, af_initial=sh.af_initial, maxiter=maxiter)
+    c = p.optimize(fine, [Shortest], x0=sh.x, verify_drake=False, af_initial=sh.af_initial,
+                   maxiter=maxiter)
     name = f"the m = {coarse.m} shortest mode"
     routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}", c))
     if not _found(c) or _level(c) <= _level(sh) * (1 + 1e-6):
         return None, c.solve.wall_s
-    cases["shortest"] = drake_checked(robot, fine, _with_totals(c, [sh, c]))
+    cases["shortest"] = drake_checked(p.robot, fine, _with_totals(c, [sh, c]))
     chosen["shortest"] = f"{chosen.get('shortest', '')}; then from {name} at m = {fine.m}"
-    cases = {k: (v if k == "shortest" else drake_checked(robot, fine, v)) for k, v in
+    cases = {k: (v if k == "shortest" else drake_checked(p.robot, fine, v)) for k, v in
              cases.items()}
     return Design(cases, routes, chosen), c.solve.wall_s
 
 
-def _equalize_from(robot, mo, T_n_h, safeguards, dt_s, d: Design, prev: Design,
-                   coarse: SplineMotion, maxiter: int = MAXITER) -> None:
+def _equalize_from(p: Problem, mo, d: Design, prev: Design, coarse: SplineMotion,
+                   maxiter: int = MAXITER) -> None:
     """``equalize`` at ``mo`` also from the previous m's modes, if it is not found yet."""
     if "equalize" not in d.cases or _found(d.cases["equalize"]):
         return
     for name, x0 in _carried(prev, coarse, mo):
-        if _equalize_route(robot, mo, T_n_h, safeguards, dt_s, d, name, x0, maxiter):
+        if _equalize_route(p, mo, d, name, x0, maxiter):
             return
 
 
-def _equalize_route(robot, mo, T_n_h, safeguards, dt_s, d: Design, name: str, x0,
-                    maxiter: int = MAXITER) -> bool:
+def _equalize_route(p: Problem, mo, d: Design, name: str, x0, maxiter: int = MAXITER) -> bool:
     """``equalize`` from ``x0``, recorded as route ``name``; kept if found (returned)."""
     current = d.cases["equalize"]
-    c = optimize(robot, mo, [Equalize], T_n_h, safeguards, x0=x0, dt_s=dt_s,
-                 verify_drake=False, af_initial=current.af_initial, maxiter=maxiter)
+    c = p.optimize(mo, [Equalize], x0=x0, verify_drake=False, af_initial=current.af_initial,
+                   maxiter=maxiter)
     d.routes.setdefault("equalize", []).append(Route.of(name, c))
     if _found(c):
-        d.cases["equalize"] = drake_checked(robot, mo, _with_totals(c, [current, c]))
+        d.cases["equalize"] = drake_checked(p.robot, mo, _with_totals(c, [current, c]))
         d.chosen["equalize"] = f"kept the route from {name}"
         return True
     d.cases["equalize"] = _with_totals(current, [current, c])  # the work counts either way
     return False
 
 
-def _together(robot, mo: SplineMotion, T_n_h, safeguards, dt_s, d: Design) -> None:
+def _together(p: Problem, mo: SplineMotion, d: Design) -> None:
     """A case not found, after its ranges: how close the joints come to equal life together
     (:func:`motion.ranges.closest`, from the start motion, the motion that maximises the
     weakest joint and the modes shown), and, if they came within :data:`APART`, each objective
     not found tried again from the closest motion (a band within 15 % gave the UR5 + 4 kg case a found
     shortest mode at m = 17)."""
     r = d.ranges
-    weak = r.level_bound(T_n_h)[1]
+    weak = r.level_bound(p.T_n_h)[1]
     starts, keys = [], set()
     for x in range_starts(mo, d) + [r.hi_x[weak]]:
         if x is not None and x.tobytes() not in keys:
             keys.add(x.tobytes())
             starts.append(x)
-    closest(robot, mo, T_n_h, safeguards, dt_s, starts, r)
+    closest(p, mo, starts, r)
     if r.closest_x is None or r.closest_ratio >= APART:  # converged or not: too far to polish
         return
     name = f"the closest motion found (levels within {r.closest_ratio:.3g}x)"
-    kw = dict(dt_s=dt_s, verify_drake=False, x0=r.closest_x)
     if "shortest" in d.cases and not _found(d.cases["shortest"]):
-        c = optimize(robot, mo, [Shortest], T_n_h, safeguards,
-                     af_initial=d.cases["shortest"].af_initial, **kw)
-        _keep_if_better(robot, mo, d, name, c)
+        c = p.optimize(mo, [Shortest], x0=r.closest_x, verify_drake=False,
+                       af_initial=d.cases["shortest"].af_initial)
+        _keep_if_better(p.robot, mo, d, name, c)
     if "equalize" in d.cases and not _found(d.cases["equalize"]):
-        _equalize_route(robot, mo, T_n_h, safeguards, dt_s, d, name, r.closest_x)
+        _equalize_route(p, mo, d, name, r.closest_x)

@@ -24,10 +24,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .objective import Safeguards
+from .problem import Problem
 from .relaxations import Band, Reach
 from .robot import Robot
-from .solver import MAXITER, optimize, verify
+from .solver import MAXITER
 from .trajectory import SplineMotion
 
 # Starts per (joint, sense): the given ones (uniform motion, test modes) plus this many seeded
@@ -128,45 +128,37 @@ def _grid(motion: SplineMotion, dt_s: float) -> float:
     return dt_s
 
 
-def _check(safeguards: Safeguards, n: int) -> dict:
-    return dict(torque_margin=np.asarray(safeguards.torque_margin, float) * np.ones(n),
-                torque_rate_max_Nm_s=safeguards.torque_rate_max_Nm_s, drake=False)
-
-
-def witnessed(robot: Robot, motion: SplineMotion, safeguards: Safeguards,
-              starts: list) -> JointRanges:
+def witnessed(p: Problem, motion: SplineMotion, starts: list) -> JointRanges:
     """The ranges the given motions span (those within every limit at 1 ms)."""
     n = motion.n
     ranges = JointRanges(np.full(n, np.inf), np.full(n, -np.inf), [None] * n, [None] * n,
                          [False] * n, [False] * n)
     for x in starts:
-        v = verify(robot, motion, x, **_check(safeguards, n))
+        v = p.verify(motion, x)
         if v.feasible:
             ranges.add(x, v.af)
     return ranges
 
 
-def reach_joint(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
-                j: int, sense: float, starts: list, ranges: JointRanges, *,
-                perturbed: int = PERTURBED_STARTS, seed: int = 0, af_initial=None) -> None:
+def reach_joint(p: Problem, motion: SplineMotion, j: int, sense: float, starts: list,
+                ranges: JointRanges, *, perturbed: int = PERTURBED_STARTS, seed: int = 0,
+                af_initial=None) -> None:
     """Widen ``ranges`` by joint ``j``'s maximum (``sense`` +1) or minimum (-1) from ``starts``
     plus seeded perturbations. A minimum stops once :data:`DEEP_ENOUGH` below the bound that
     ``ranges`` already gives (so the maxima go first)."""
-    n = motion.n
-    T_n = np.asarray(T_n_h, float) * np.ones(n)
-    grid = _grid(motion, dt_s)
-    af0 = af_initial if af_initial is not None else verify(
-        robot, motion, motion.initial_x(), **_check(safeguards, n)).af
+    T_n = p.T_n_h
+    grid = _grid(motion, p.dt_s)
+    af0 = af_initial if af_initial is not None else p.verify(motion, motion.initial_x()).af
     stop = 0.0
     if sense < 0 and np.all(np.isfinite(ranges.hi)):
         stop = DEEP_ENOUGH * ranges.level_bound(T_n)[0] * T_n[j]
-    own = perturbed_starts(robot, motion, perturbed, (seed, j, int(sense > 0)))
+    own = perturbed_starts(p.robot, motion, perturbed, (seed, j, int(sense > 0)))
     (ranges.hi_searched if sense > 0 else ranges.lo_searched)[j] = True
     for x0 in list(starts) + own:
         if sense < 0 and ranges.lo[j] < stop:
             break  # a minimum this deep decides nothing more: skip the other starts
-        case = optimize(robot, motion, [Reach.of(j, sense, stop)], T_n, safeguards, dt_s=grid,
-                        x0=x0, verify_drake=False, af_initial=af0)
+        case = p.optimize(motion, [Reach.of(j, sense, stop)], dt_s=grid, x0=x0,
+                          verify_drake=False, af_initial=af0)
         ranges.solves += 1
         ranges.iterations += case.solve.iterations
         ranges.wall_s += case.solve.wall_s
@@ -199,9 +191,9 @@ def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
     return out
 
 
-def reachable(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
-              starts: list, *, perturbed: int = PERTURBED_STARTS, seed: int = 0,
-              af_initial=None, minima: bool = True, lazy: bool = False) -> JointRanges:
+def reachable(p: Problem, motion: SplineMotion, starts: list, *,
+              perturbed: int = PERTURBED_STARTS, seed: int = 0, af_initial=None,
+              minima: bool = True, lazy: bool = False) -> JointRanges:
     """Each joint's AF range from ``starts`` (motions x) plus seeded perturbations: every
     maximum, then every minimum, in one process (a design search runs the
     :func:`reach_joint` calls as separate tasks instead).
@@ -217,15 +209,14 @@ def reachable(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
     ``minima=False`` stops after the bound (a found case: its mode shows the overlap).
     ``JointRanges.hi_searched`` / ``lo_searched`` say what was searched. UR5 + 4 kg at 2 s,
     found at m = 17: 2 of 6 joints maximised, 27 SLSQP runs instead of 101."""
-    ranges = witnessed(robot, motion, safeguards, starts)
+    ranges = witnessed(p, motion, starts)
     if af_initial is None:
-        af_initial = verify(robot, motion, motion.initial_x(),
-                            **_check(safeguards, motion.n)).af
-    T_n = np.asarray(T_n_h, float) * np.ones(motion.n)
+        af_initial = p.verify(motion, motion.initial_x()).af
+    T_n = p.T_n_h
 
     def reach(j, sense):
-        reach_joint(robot, motion, T_n_h, safeguards, dt_s, j, sense, starts, ranges,
-                    perturbed=perturbed, seed=seed, af_initial=af_initial)
+        reach_joint(p, motion, j, sense, starts, ranges, perturbed=perturbed, seed=seed,
+                    af_initial=af_initial)
 
     if lazy or not minima:
         _lazy_bound(ranges, T_n, reach)
@@ -254,16 +245,15 @@ def _lazy_bound(ranges: JointRanges, T_n, reach) -> None:
         reach(j, 1.0)
 
 
-def closest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
-            starts: list, ranges: JointRanges, *, maxiter: int = MAXITER) -> None:
+def closest(p: Problem, motion: SplineMotion, starts: list, ranges: JointRanges, *,
+            maxiter: int = MAXITER) -> None:
     """How close to equal life the joints come together: :class:`Band` from each start, the
     narrowest verified result kept in ``ranges.closest_*`` (the starts themselves count when
     they are within every limit). The joint ranges say where each joint can go alone; this says
     whether they can go there at once. Panda case01 of the robustness benchmark (seed 1), from
     the uniform motion: m = 17, 5.6x apart after 554 iterations (9 s); m = 31, 1.92x after 1036
     (63 s), while 250 iterations left it 7.8x apart and not converged: hence the full limit."""
-    T_n = np.asarray(T_n_h, float) * np.ones(motion.n)
-    check = _check(safeguards, motion.n)
+    T_n = p.T_n_h
 
     def keep(x, v):
         a = np.asarray(v.af) / T_n
@@ -272,9 +262,8 @@ def closest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, d
             ranges.closest_af, ranges.closest_x = list(map(float, v.af)), np.asarray(x, float)
 
     for x0 in starts:
-        keep(x0, verify(robot, motion, x0, **check))
-        case = optimize(robot, motion, [Band], T_n, safeguards, dt_s=dt_s, x0=x0,
-                        verify_drake=False, maxiter=maxiter)
+        keep(x0, p.verify(motion, x0))
+        case = p.optimize(motion, [Band], x0=x0, verify_drake=False, maxiter=maxiter)
         ranges.closest_starts += 1
         ranges.closest_converged |= bool(case.solve.converged and case.feasible)
         ranges.solves += 1

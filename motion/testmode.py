@@ -23,12 +23,13 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .objective import Equalize, Safeguards, Shortest
+from .objective import Equalize, Shortest
+from .problem import Problem
 from .relaxations import MaxMin, Spread
 from .ranges import PERTURBED_STARTS, JointRanges, perturbed_starts, reachable
 from .robot import Robot
 from .load import LoadModel
-from .solver import MAXITER, CaseResult, drake_checked, optimize, solve, verify
+from .solver import MAXITER, CaseResult, drake_checked, solve
 from .trajectory import SplineMotion
 
 FALLBACK_FRACTIONS = (0.8, 0.6)
@@ -92,50 +93,47 @@ def _level(c: CaseResult) -> float:
     return float(np.min(np.asarray(c.verification.af) / c.T_n_h))
 
 
-def _spread_routes(robot, motion, T_n_h, safeguards, dt_s, polish, seed, kw, seeded=True):
+def _spread_routes(p: Problem, motion, polish, seed, kw, seeded=True):
     """Least-squares equal-life starts, each polished by ``polish`` (Equalize or Shortest);
     ``seeded=False``: from the start motion only."""
     starts = [("uniform", motion.initial_x())]
     starts += [(f"seed {k}", x) for k, x in
-               enumerate(perturbed_starts(robot, motion, SPREAD_STARTS if seeded else 0,
+               enumerate(perturbed_starts(p.robot, motion, SPREAD_STARTS if seeded else 0,
                                           (seed, 7)))]
     for name, x0 in starts:
-        yield f"least squares from the {name} motion", optimize(
-            robot, motion, [Spread, polish], T_n_h, safeguards, x0=x0, **kw)
+        yield f"least squares from the {name} motion", p.optimize(
+            motion, [Spread, polish], x0=x0, **kw)
 
 
-def design_equalize(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
-                    dt_s: float, af_initial=None, seed: int = 0,
+def design_equalize(p: Problem, motion: SplineMotion, af_initial=None, seed: int = 0,
                     quick: bool = False,
                     maxiter: int = MAXITER) -> tuple[CaseResult, list[Route]]:
     """Drake's check is left to :func:`design`, which runs it on the results it returns.
     ``quick``: the least-squares route from the start motion only, no auxiliary cycle times
     and no resumed solve (a lower m of an auto-m case, where a stall is answered by more
     control points instead)."""
-    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=af_initial, maxiter=maxiter)
-    first = optimize(robot, motion, [Equalize], T_n_h, safeguards,
-                     **dict(kw, maxiter=min(maxiter, FIRST_TRY_MAXITER)))
+    kw = dict(verify_drake=False, af_initial=af_initial, maxiter=maxiter)
+    first = p.optimize(motion, [Equalize], **dict(kw, maxiter=min(maxiter, FIRST_TRY_MAXITER)))
     attempts, routes = [first], [Route.of("uniform motion (the paper's start)", first)]
     if _found(first):
         return first, routes
     for frac in () if quick else FALLBACK_FRACTIONS:
-        t_short = round(frac * motion.t_f_s / dt_s) * dt_s
-        if t_short < 20 * dt_s:
+        t_short = round(frac * motion.t_f_s / p.dt_s) * p.dt_s
+        if t_short < 20 * p.dt_s:
             break
-        short = optimize(robot, _motion(motion, t_short), [Equalize], T_n_h, safeguards,
-                         dt_s=dt_s, maxiter=FIRST_TRY_MAXITER, verify_drake=False)
+        short = p.optimize(_motion(motion, t_short), [Equalize], maxiter=FIRST_TRY_MAXITER,
+                           verify_drake=False)
         attempts.append(short)
         if not short.converged_equal:
             continue
-        cont = optimize(robot, motion, [Equalize], T_n_h, safeguards, x0=short.x, **kw)
+        cont = p.optimize(motion, [Equalize], x0=short.x, **kw)
         attempts.append(cont)
         name = f"equalized motion of the internal auxiliary cycle time {t_short:g} s"
         routes.append(Route.of(name, cont))
         if _found(cont):
             return _with_totals(cont, attempts, f"; the uniform start stalled "
                                 f"({first.solve.message}), continued from the {name}"), routes
-    for name, c in _spread_routes(robot, motion, T_n_h, safeguards, dt_s, Equalize, seed, kw,
-                                  seeded=not quick):
+    for name, c in _spread_routes(p, motion, Equalize, seed, kw, seeded=not quick):
         attempts.append(c)
         routes.append(Route.of(name, c))
         if _found(c):
@@ -143,7 +141,7 @@ def design_equalize(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeg
                 routes
     if quick:
         return _with_totals(first, attempts), routes
-    last = optimize(robot, motion, [Equalize], T_n_h, safeguards, x0=first.x, **kw)
+    last = p.optimize(motion, [Equalize], x0=first.x, **kw)
     attempts.append(last)
     routes.append(Route.of("uniform motion, resumed to the full iteration limit", last))
     return _with_totals(last, attempts), routes
@@ -161,37 +159,35 @@ def _maximisers(robot, ranges: JointRanges | None, seen: list) -> list[tuple[str
     return out
 
 
-def _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s, starts, kw):
+def _maxmin_routes(p: Problem, motion, starts, kw):
     """Max-min relaxations from ``starts``; the MAXMIN_KEPT best go on to ``Shortest``.
     Returns the (name, result) routes and the relaxations' solver results (work counters)."""
-    load = LoadModel(robot, motion, dt_s)
-    T_n = np.asarray(T_n_h, float) * np.ones(motion.n)
-    relaxed = [(name, solve(MaxMin(load, T_n, safeguards), x0, maxiter=200)) for name, x0 in starts]
+    load = LoadModel(p.robot, motion, p.dt_s)
+    T_n = p.T_n_h
+    relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=200))
+               for name, x0 in starts]
     relaxed.sort(key=lambda nr: -float(np.min(load.evaluate(nr[1].x, grad=False).af / T_n)))
-    tried = [(name, optimize(robot, motion, [Shortest], T_n_h, safeguards, x0=r.x, **kw))
+    tried = [(name, p.optimize(motion, [Shortest], x0=r.x, **kw))
              for name, r in relaxed[:MAXMIN_KEPT]]
     return tried, [r for _, r in relaxed]
 
 
-def design_shortest(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
-                    dt_s: float, equalized: CaseResult, ranges: JointRanges | None = None,
-                    seed: int = 0, quick: bool = False,
+def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,
+                    ranges: JointRanges | None = None, seed: int = 0, quick: bool = False,
                     maxiter: int = MAXITER) -> tuple[CaseResult, list[Route], str]:
-    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=equalized.af_initial, maxiter=maxiter)
-    tried = [("the equalize optimum", optimize(robot, motion, [Shortest], T_n_h, safeguards,
-                                              x0=equalized.x, **kw))]
+    kw = dict(verify_drake=False, af_initial=equalized.af_initial, maxiter=maxiter)
+    tried = [("the equalize optimum", p.optimize(motion, [Shortest], x0=equalized.x, **kw))]
     # Max-min starts: the uniform motion and the motion that maximises each joint. Paper robot,
     # m = 10, the best of these reached 0.390 at t_f = 2 s (J3's; bound 0.524), 0.203 at 5 s
     # (J4's; 0.294), 0.077 at 8 s (J2's; 0.125), where equalize-optimum and uniform max-min
     # reached 0.236, 0.154, 0.053. The max-min level bounds what Shortest reaches from it, so
     # only the MAXMIN_KEPT best go on to the equal-life solve.
     starts = [("max-min from the uniform motion", motion.initial_x())] + _maximisers(
-        robot, ranges, [motion.initial_x()])
-    more, relaxed = _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s, starts, kw)
+        p.robot, ranges, [motion.initial_x()])
+    more, relaxed = _maxmin_routes(p, motion, starts, kw)
     tried += more
     if not any(_found(c) for _, c in tried):
-        tried += list(_spread_routes(robot, motion, T_n_h, safeguards, dt_s, Shortest, seed, kw,
-                                     seeded=not quick))
+        tried += list(_spread_routes(p, motion, Shortest, seed, kw, seeded=not quick))
     routes = [Route.of(name, c) for name, c in tried]
     good = [(n, c) for n, c in tried if _found(c)]
     if good:
@@ -216,30 +212,24 @@ def seeded(robot: Robot, motion: SplineMotion, start: int) -> SplineMotion:
     return SplineMotion(motion.q0, motion.qf, motion.t_f_s, motion.m, motion.k, x_start=x)
 
 
-def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Safeguards,
-           dt_s: float, *, ranges: bool | None = None, seed: int = 0,
-           quick: bool = False, maxiter: int = MAXITER) -> Design:
+def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None = None,
+           seed: int = 0, quick: bool = False, maxiter: int = MAXITER) -> Design:
     """Test modes of one cycle time for the requested objectives (shortest needs equalize).
     Each joint's reachable AF range is computed when ``ranges`` is True, or when it is None and
     ``shortest`` is asked for; False skips it (a design search adds them later, where they
     matter: :func:`add_ranges`)."""
-    check = dict(torque_margin=safeguards.torque_margin,
-                 torque_rate_max_Nm_s=safeguards.torque_rate_max_Nm_s, drake=False)
-    af_initial = verify(robot, motion, motion.initial_x(), **check).af  # once per cycle time
-    eq, eq_routes = design_equalize(robot, motion, T_n_h, safeguards, dt_s, af_initial, seed,
-                                    quick, maxiter)
+    af_initial = p.verify(motion, motion.initial_x()).af  # once per cycle time
+    eq, eq_routes = design_equalize(p, motion, af_initial, seed, quick, maxiter)
     out = Design({})
     if ranges or (ranges is None and "shortest" in objectives):
         starts = [motion.initial_x()] + ([eq.x] if eq.feasible else [])
-        out.ranges = reachable(robot, motion, T_n_h, safeguards, dt_s, starts, seed=seed,
-                               af_initial=af_initial)
+        out.ranges = reachable(p, motion, starts, seed=seed, af_initial=af_initial)
     if "shortest" in objectives:
-        sh, routes, why = design_shortest(robot, motion, T_n_h, safeguards, dt_s, eq,
-                                          out.ranges, seed, quick, maxiter)
+        sh, routes, why = design_shortest(p, motion, eq, out.ranges, seed, quick, maxiter)
         out.cases["shortest"], out.routes["shortest"], out.chosen["shortest"] = sh, routes, why
         if not _found(eq) and _found(sh):  # an equal-life motion is a minimum of Eq. (16)
-            polished = optimize(robot, motion, [Equalize], T_n_h, safeguards, x0=sh.x,
-                                dt_s=dt_s, verify_drake=False, af_initial=af_initial)
+            polished = p.optimize(motion, [Equalize], x0=sh.x, verify_drake=False,
+                                  af_initial=af_initial)
             eq_routes.append(Route.of("the shortest test mode", polished))
             if _found(polished):
                 eq = _with_totals(polished, [eq, polished],
@@ -249,7 +239,7 @@ def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Sa
         reached = next((r.name for r in eq_routes if r.equal and r.feasible), None)
         out.chosen["equalize"] = (f"kept the route from the {reached}" if _found(eq) and reached
                                   else "no route reached equal life; shown: the last attempt")
-    out.cases = {name: drake_checked(robot, motion, c) for name, c in out.cases.items()}
+    out.cases = {name: drake_checked(p.robot, motion, c) for name, c in out.cases.items()}
     if out.ranges is not None:
         for c in out.cases.values():
             if c.feasible:
@@ -257,9 +247,8 @@ def design(robot: Robot, motion: SplineMotion, objectives, T_n_h, safeguards: Sa
     return out
 
 
-def improve_from(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards,
-                 dt_s: float, d: Design, starts: list[tuple[str, np.ndarray]],
-                 maxiter: int = MAXITER) -> bool:
+def improve_from(p: Problem, motion: SplineMotion, d: Design,
+                 starts: list[tuple[str, np.ndarray]], maxiter: int = MAXITER) -> bool:
     """Try ``shortest`` from other motions (e.g. the optima of neighbouring cycle times: the
     same control points, played slower or faster); keep a found result with a higher common
     level. Paper robot, m = 10: 6 s from the 5 s optimum 0.122 -> 0.158, 7 s from the 8 s one
@@ -267,11 +256,11 @@ def improve_from(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguar
     if "shortest" not in d.cases:
         return False
     current = d.cases["shortest"]
-    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=current.af_initial, maxiter=maxiter)
+    kw = dict(verify_drake=False, af_initial=current.af_initial, maxiter=maxiter)
     changed = False
     for name, x0 in starts:
-        c = optimize(robot, motion, [Shortest], T_n_h, safeguards, x0=x0, **kw)
-        changed |= _keep_if_better(robot, motion, d, name, c)
+        c = p.optimize(motion, [Shortest], x0=x0, **kw)
+        changed |= _keep_if_better(p.robot, motion, d, name, c)
     return changed
 
 
@@ -280,8 +269,8 @@ def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
     return [motion.initial_x()] + [c.x for c in d.cases.values() if c.feasible]
 
 
-def add_ranges(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards, dt_s: float,
-               d: Design, seed: int = 0, ranges: JointRanges | None = None,
+def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,
+               ranges: JointRanges | None = None,
                minima: bool = True, perturbed: int = PERTURBED_STARTS,
                maxiter: int = MAXITER, lazy: bool = False) -> bool:
     """The joints' reachable ranges of a design found without them (the design search's best
@@ -290,20 +279,18 @@ def add_ranges(robot: Robot, motion: SplineMotion, T_n_h, safeguards: Safeguards
     that won at 2 s on the paper robot). Returns whether ``shortest`` changed."""
     modes = range_starts(motion, d)[1:]
     d.ranges = ranges if ranges is not None else reachable(
-        robot, motion, T_n_h, safeguards, dt_s, range_starts(motion, d), seed=seed,
-        minima=minima, perturbed=perturbed, lazy=lazy)
+        p, motion, range_starts(motion, d), seed=seed, minima=minima, perturbed=perturbed,
+        lazy=lazy)
     for c in d.cases.values():
         if c.feasible:
             d.ranges.add(c.x, c.verification.af)
     if "shortest" not in d.cases:
         return False
-    kw = dict(dt_s=dt_s, verify_drake=False, af_initial=d.cases["shortest"].af_initial,
-              maxiter=maxiter)
-    tried, relaxed = _maxmin_routes(robot, motion, T_n_h, safeguards, dt_s,
-                                    _maximisers(robot, d.ranges, modes), kw)
+    kw = dict(verify_drake=False, af_initial=d.cases["shortest"].af_initial, maxiter=maxiter)
+    tried, relaxed = _maxmin_routes(p, motion, _maximisers(p.robot, d.ranges, modes), kw)
     changed = False
     for name, c in tried:
-        changed |= _keep_if_better(robot, motion, d, name, c)
+        changed |= _keep_if_better(p.robot, motion, d, name, c)
     best = d.cases["shortest"]
     d.cases["shortest"] = _with_totals(best, [best] + [replace(best, solve=r) for r in relaxed])
     return changed

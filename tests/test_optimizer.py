@@ -20,6 +20,7 @@ from altplan.study import build_robot, load_study, poses_rad
 from motion.drake_model import DrakeInverseDynamics
 from motion.load import LoadModel
 from motion.objective import Equalize, Safeguards, Shortest
+from motion.problem import Problem
 from motion.solver import CV_TARGET, optimize, sample_motion, solve
 from motion.ranges import reachable
 from motion.testmode import design
@@ -215,8 +216,8 @@ def test_non_converged_case_is_flagged_and_never_recommended(paper):
 @pytest.fixture(scope="module")
 def shortest2(paper):
     study, robot, _, _ = paper
-    out = design(robot, _motion(paper, 2.0), ["shortest"], np.ones(6), Safeguards(np.ones(6)),
-                 DT)
+    out = design(Problem(robot, np.ones(6), Safeguards(np.ones(6)), DT), _motion(paper, 2.0),
+                 ["shortest"])
     assert list(out.cases) == ["shortest"]
     return out
 
@@ -259,15 +260,16 @@ def test_bound_only_ranges_maximise_the_joints_that_set_the_bound(paper, shortes
     _, robot, _, _ = paper
     motion, c = _motion(paper, 2.0), shortest2.cases["shortest"]
     T_n = np.asarray(c.T_n_h, float)
-    R = reachable(robot, motion, T_n, Safeguards(np.ones(6)), DT, [motion.initial_x(), c.x],
-                  minima=False)
+    R = reachable(Problem(robot, T_n, Safeguards(np.ones(6)), DT), motion,
+                  [motion.initial_x(), c.x], minima=False)
     bound, j = R.level_bound(T_n)
     assert R.hi_searched[j] and not any(R.lo_searched)
     for k in np.flatnonzero(~np.asarray(R.hi_searched)):
         assert R.hi[k] / T_n[k] >= bound
     # a joint that needs a million times the others' test hours sets the bound alone
     T_far = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1e6])
-    R1 = reachable(robot, motion, T_far, Safeguards(np.ones(6)), DT, [c.x], minima=False)
+    R1 = reachable(Problem(robot, T_far, Safeguards(np.ones(6)), DT), motion, [c.x],
+                   minima=False)
     assert R1.hi_searched == [False] * 5 + [True] and R1.level_bound(T_far)[1] == 5
 
 
@@ -313,8 +315,8 @@ def test_torque_margin_respected_at_1ms_planar2_shortest(planar):
 
     study, robot, _, _ = planar
     motion = _motion(planar, 2.0)
-    out = design(robot, motion, ["equalize", "shortest"], zero_failure_hours(study),
-                 Safeguards(np.full(2, 0.9)), DT).cases
+    out = design(Problem(robot, zero_failure_hours(study), Safeguards(np.full(2, 0.9)), DT),
+                 motion, ["equalize", "shortest"]).cases
     c = out["shortest"]
     assert c.converged_equal, c.solve.message
     chk = assert_within_limits(robot, motion, c, torque_margin=0.9)
@@ -381,7 +383,8 @@ def test_gearbox_average_limits_hold_at_1ms(planar, which):
     study, robot, _, _ = planar
     motion = _motion(planar, 1.0)
     T_n = zero_failure_hours(study)
-    free = design(robot, motion, ["shortest"], T_n, Safeguards(np.ones(2)), DT).cases["shortest"]
+    free = design(Problem(robot, T_n, Safeguards(np.ones(2)), DT), motion,
+                  ["shortest"]).cases["shortest"]
     teq, weq = _independent_averages(robot, motion, free.x)
     inf = np.full(2, np.inf)
     if which == "avg_torque":
@@ -390,7 +393,8 @@ def test_gearbox_average_limits_hold_at_1ms(planar, which):
     else:
         lim = np.array([0.85 * weq[0], np.inf])
         limited = _with_gearbox_limits(robot, tau_avg_max_Nm=inf, speed_avg_max_rad_s=lim)
-    c = design(limited, motion, ["shortest"], T_n, Safeguards(np.ones(2)), DT).cases["shortest"]
+    c = design(Problem(limited, T_n, Safeguards(np.ones(2)), DT), motion,
+               ["shortest"]).cases["shortest"]
     assert c.converged_equal and c.feasible, (c.solve.message, c.verification.violations)
     got = _independent_averages(limited, motion, c.x)[0 if which == "avg_torque" else 1]
     assert got[0] <= lim[0] * (1 + TOL), got[0] / lim[0]
@@ -407,10 +411,10 @@ def test_lazy_ranges_search_the_minima_only_until_the_ranges_overlap(paper, shor
     motion, c = _motion(paper, 2.0), shortest2.cases["shortest"]
     T_n = np.asarray(c.T_n_h, float)
     guards = Safeguards(np.ones(6))
-    R0 = reachable(robot, motion, T_n, guards, DT, [c.x], lazy=True)
+    R0 = reachable(Problem(robot, T_n, guards, DT), motion, [c.x], lazy=True)
     assert R0.overlap(T_n)[0] and not any(R0.lo_searched)
     T_far = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1e6])
-    R = reachable(robot, motion, T_far, guards, DT, [c.x], lazy=True, perturbed=0)
+    R = reachable(Problem(robot, T_far, guards, DT), motion, [c.x], lazy=True, perturbed=0)
     assert not R.overlap(T_far)[0]
     j_lo, j_hi = R.overlap(T_far)[1], R.level_bound(T_far)[1]
     assert R.lo_searched[j_lo] and R.hi_searched[j_hi]

@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 from altplan.results import FOUND, IMPOSSIBLE, NOT_FOUND, _status
-from altplan.tasks import _case, safeguards, zero_failure_hours
+from altplan.tasks import _case
 from motion.ranges import APART, JointRanges, closest, witnessed
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,25 +72,25 @@ def _planar(tmp_path, elbow_rated_Nm=None):
         data["joints"][1]["gearbox"]["rated_torque_Nm"] = elbow_rated_Nm
     path = tmp_path / "p.yaml"
     path.write_text(yaml.safe_dump(data))
-    study, robot, motion = _case(str(path), 1.0)
-    return robot, motion, zero_failure_hours(study), safeguards(study), study.motion.dt_s
+    _, problem, motion = _case(str(path), 1.0)
+    return problem, motion
 
 
 def test_closest_meets_where_equal_life_exists(tmp_path):
     """planar2 at 1 s (both objectives found there): the band closes to equal life."""
-    robot, motion, T_n, guards, dt = _planar(tmp_path)
-    r = witnessed(robot, motion, guards, [motion.initial_x()])
-    closest(robot, motion, T_n, guards, dt, [motion.initial_x()], r)
+    problem, motion = _planar(tmp_path)
+    r = witnessed(problem, motion, [motion.initial_x()])
+    closest(problem, motion, [motion.initial_x()], r)
     assert r.closest_starts == 1 and r.closest_converged and not r.apart()
-    a = np.asarray(r.closest_af) / T_n
+    a = np.asarray(r.closest_af) / problem.T_n_h
     assert a.max() / a.min() == pytest.approx(r.closest_ratio) and r.closest_ratio < 1.01
 
 
 def test_closest_stays_apart_where_the_ranges_do_not_overlap(tmp_path):
     """An elbow gearbox rated 100x higher (the ranges' own impossible case): apart as well."""
-    robot, motion, T_n, guards, dt = _planar(tmp_path, elbow_rated_Nm=2000)
-    r = witnessed(robot, motion, guards, [motion.initial_x()])
-    closest(robot, motion, T_n, guards, dt, [motion.initial_x()], r)
+    problem, motion = _planar(tmp_path, elbow_rated_Nm=2000)
+    r = witnessed(problem, motion, [motion.initial_x()])
+    closest(problem, motion, [motion.initial_x()], r)
     assert r.closest_converged and r.apart() and r.closest_ratio > 100
 
 

@@ -1,0 +1,51 @@
+"""What every solve of one study's cases shares, in one frozen value (issue 16).
+
+A :class:`Problem` holds the robot, each joint's zero-failure test time ``T_n`` (Eq. 7), the
+safeguards (torque margin and rate, the gearbox averages) and the solve grid ``dt_s``; the
+limits themselves are :data:`motion.limits.JOINT_LIMITS`. The design functions of
+:mod:`motion.testmode`, :mod:`motion.ranges` and :mod:`motion.control_points` take one instead
+of the same four loose values, and :mod:`altplan.tasks` builds it once per worker and study.
+What changes from solve to solve -- the motion (cycle time, m), the start, the stages -- stays
+an argument.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .objective import Safeguards
+from .robot import Robot
+from .solver import CaseResult, Verification, optimize, verify
+from .trajectory import SplineMotion
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    robot: Robot
+    T_n_h: np.ndarray  # per joint [h], Eq. (7)
+    safeguards: Safeguards
+    dt_s: float  # the optimizer's grid (the study's motion.dt_s)
+
+    def __post_init__(self):
+        T = np.asarray(self.T_n_h, dtype=float) * np.ones(self.robot.dof)
+        T.setflags(write=False)
+        object.__setattr__(self, "T_n_h", T)
+
+    def optimize(self, motion: SplineMotion, stages, **kw) -> CaseResult:
+        """:func:`motion.solver.optimize` of ``stages`` on this problem (``dt_s`` may be given:
+        the ranges solve on a coarser grid)."""
+        kw.setdefault("dt_s", self.dt_s)
+        return optimize(self.robot, motion, stages, self.T_n_h, self.safeguards, **kw)
+
+    def check(self) -> dict:
+        """The keyword arguments of :func:`motion.solver.verify` for these safeguards (no Drake
+        comparison: the designs run it once on what they return)."""
+        return dict(torque_margin=np.asarray(self.safeguards.torque_margin, float)
+                    * np.ones(self.robot.dof),
+                    torque_rate_max_Nm_s=self.safeguards.torque_rate_max_Nm_s, drake=False)
+
+    def verify(self, motion: SplineMotion, x) -> Verification:
+        """Every limit of motion ``x`` at 1 ms (:func:`motion.solver.verify`)."""
+        return verify(self.robot, motion, x, **self.check())
