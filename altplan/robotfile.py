@@ -10,8 +10,6 @@ from typing import Annotated, Literal, Union
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from motion.robot import RigidBody
-from motion.spatial import transform
 
 Pos = Annotated[float, Field(gt=0)]
 Fraction = Annotated[float, Field(gt=0, lt=1)]
@@ -58,13 +56,6 @@ class Body(_Model):
             raise ValueError("must be symmetric (I[i][j] = I[j][i])")
         return I
 
-    def rigid_body(self) -> RigidBody:
-        I = self.inertia_kgm2
-        if isinstance(I, Inertia):
-            return RigidBody.from_products(self.mass_kg, self.com_m, I.Ixx, I.Iyy, I.Izz,
-                                           I.Ixy, I.Ixz, I.Iyz)
-        return RigidBody(float(self.mass_kg), tuple(map(float, self.com_m)),
-                         tuple(tuple(map(float, r)) for r in I))
 
 
 class Link(Body):
@@ -86,7 +77,14 @@ class Link(Body):
 
     @property
     def M(self) -> np.ndarray:
-        return transform(np.asarray(self.R, float), np.asarray(self.p_m, float))
+        return _pose(self.R, self.p_m)
+
+
+def _pose(R, p_m) -> np.ndarray:
+    """The homogeneous transform ``[R p; 0 1]`` (4 x 4)."""
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = np.asarray(R, float), np.asarray(p_m, float)
+    return T
 
 
 def _positive3(v):
@@ -126,7 +124,7 @@ class Payload(Body):
 
     @property
     def M(self) -> np.ndarray:
-        return transform(np.asarray(self.R, float), np.asarray(self.p_m, float))
+        return _pose(self.R, self.p_m)
 
 
 def _no_payload_kg(data):

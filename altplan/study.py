@@ -24,10 +24,10 @@ from pydantic import ValidationError
 from motion import urdf as urdf_io
 from motion.drake_model import (RobotModelError, build_plant, chain_from_plant, chain_joints,
                                 check_inertia, parser_notes)
-from motion.robot import RPM_TO_RAD_S, FixedBody, Joint, Robot, ScrewChain
+from motion.robot import RPM_TO_RAD_S, FixedBody, Joint, RigidBody, Robot, ScrewChain
 
 from . import packages, workcell
-from .robotfile import LIMIT_FIELDS, RobotFile, ScrewTableRobot, UrdfRobot
+from .robotfile import LIMIT_FIELDS, Body, Inertia, RobotFile, ScrewTableRobot, UrdfRobot
 from .schema import JointSpec, RobotRef, Study
 
 
@@ -364,6 +364,16 @@ def _joint(spec: JointSpec) -> Joint:
                  inf if g.avg_speed_max_rpm is None else g.avg_speed_max_rpm * RPM_TO_RAD_S)
 
 
+def rigid_body(b: Body) -> RigidBody:
+    """The dynamics' rigid body of a study's link or payload (mass, CoM, inertia about it)."""
+    I = b.inertia_kgm2
+    if isinstance(I, Inertia):
+        return RigidBody.from_products(b.mass_kg, b.com_m, I.Ixx, I.Iyy, I.Izz, I.Ixy, I.Ixz,
+                                       I.Iyz)
+    return RigidBody(float(b.mass_kg), tuple(map(float, b.com_m)),
+                     tuple(tuple(map(float, r)) for r in I))
+
+
 def robot_file(study: Study) -> Path:
     """The file the robot's model comes from: the URDF, the robot file, or the study."""
     o = study.origin
@@ -381,9 +391,9 @@ def build_robot(study: Study, study_path: str | Path | None = None) -> Robot:
             workcell.geometry_of(study, None, None, None, None)
         except workcell.WorkcellError as exc:
             raise StudyError(str(exc)) from None
-        fixed = () if p is None else (FixedBody(p.parent_link - 1, p.M, p.rigid_body()),)
+        fixed = () if p is None else (FixedBody(p.parent_link - 1, p.M, rigid_body(p)),)
         chain = ScrewChain(np.array([l.M for l in r.links]), np.array([l.screw for l in r.links]),
-                           tuple(l.rigid_body() for l in r.links), fixed, r.gravity_m_s2)
+                           tuple(rigid_body(l) for l in r.links), fixed, r.gravity_m_s2)
         robot = Robot(r.name, chain, joints, None, fixed[0] if fixed else None)
         # Drake checks every body's inertia (e.g. the triangle inequality) here, not later
         bodies = [(f"robot.links[{i}]", b) for i, b in enumerate(chain.links)]
@@ -398,7 +408,7 @@ def build_robot(study: Study, study_path: str | Path | None = None) -> Robot:
                 raise StudyError(f"{part}: Drake rejects the model: "
                                  f"{str(exc).strip().splitlines()[0]}") from None
         return robot
-    payload = None if p is None else FixedBody(str(p.parent_link), p.M, p.rigid_body())
+    payload = None if p is None else FixedBody(str(p.parent_link), p.M, rigid_body(p))
     probe = Robot(r.name, ScrewChain(np.zeros((0, 4, 4)), np.zeros((0, 6)), ()), (),
                   origin.urdf_text, payload, "urdf")
     messages: list[str] = []

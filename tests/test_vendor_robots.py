@@ -12,7 +12,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from altplan.study import build_robot, load_study
+from altplan.study import build_robot, load_study, rigid_body
 from motion.drake_model import DrakeInverseDynamics
 from motion.rnea import InverseDynamics
 
@@ -39,7 +39,7 @@ def _pinocchio_model(study):
     if p is not None:
         frame = model.frames[model.getFrameId(p.parent_link)]
         placement = frame.placement * pin.SE3(np.asarray(p.R, float), np.asarray(p.p_m, float))
-        body = p.rigid_body()
+        body = rigid_body(p)
         inertia = pin.Inertia(body.mass_kg, np.asarray(body.com_m),
                               np.asarray(body.inertia_cog_kgm2))
         model.appendBodyToJoint(frame.parentJoint, inertia, placement)
