@@ -13,7 +13,8 @@ from __future__ import annotations
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import Discriminator, Field, PrivateAttr, Tag, field_validator, model_validator
+from pydantic import Discriminator, Field, Tag, field_validator, model_validator
+from pydantic.json_schema import SkipJsonSchema
 
 from .robotfile import (Assumption, Fraction, Gearbox, Payload, Pos, RobotFile, RobotJoint,
                         RobotSpec, ScrewTableRobot, Vec3, _Model, _no_payload_kg, _positive3)
@@ -205,11 +206,9 @@ class Study(_StudyBase):
 
     robot: RobotSpec
     joints: list[JointSpec] = Field(min_length=1)
-    _origin: object = PrivateAttr(default=None)  # altplan.study.Origin: where it was read from
-
-    @property
-    def origin(self):
-        return self._origin
+    # where each part was read from (altplan.study.Origin): given by load_study to the value it
+    # returns, never read from a file; kept by model_copy, left out of dumps and the JSON Schema
+    origin: SkipJsonSchema[object] = Field(default=None, exclude=True)
 
     @model_validator(mode="after")
     def _counts(self):

@@ -332,6 +332,9 @@ def load_study(path: str | Path) -> Study:
     """The merged, resolved study; ``study.origin`` says where each part was read from."""
     study_path = Path(path)
     data = _read_yaml(study_path, "study")
+    if "origin" in data:  # a field of the loaded value, not of the file
+        raise StudyError("origin: not a study field (altplan records where a study was read "
+                         "from itself); remove it")
     merged, robot_path, robot_raw = _merge(data, study_path)
     where = _Locator(data, merged, robot_raw,
                      Origin(study_path).shown(robot_path) if robot_path else "")
@@ -345,8 +348,7 @@ def load_study(path: str | Path) -> Study:
     if isinstance(study.robot, UrdfRobot):
         study, origin = _resolve_urdf(study, origin, where)
     _check_poses(study, where)
-    study._origin = origin
-    return study
+    return study.model_copy(update={"origin": origin})
 
 
 def _joint(spec: JointSpec) -> Joint:

@@ -174,7 +174,7 @@ def test_momentary_torque_caps_the_motion_too():
     joints = [data.joints[0].model_copy(update={"gearbox": g, "tau_max_Nm": 1500})] + \
         list(data.joints[1:])
     study = data.model_copy(update={"joints": joints})
-    study._origin = data.origin
+    assert study.origin is data.origin  # the loaded value keeps where it came from
     assert build_robot(study).tau_max_Nm[0] == 1029.0
 
 

@@ -175,6 +175,14 @@ def test_study_not_yaml(tmp_path, capsys):
     assert line.startswith("study: ") and "YAML" in line
 
 
+def test_origin_is_not_a_study_field(tmp_path, capsys):
+    """``origin`` belongs to the loaded value (where each part was read from), not the file."""
+    data = dict(PLANAR_DATA, origin="elsewhere")
+    data["robot"] = dict(data["robot"], urdf=str((ROOT / "tests/robots/planar2.urdf").resolve()))
+    line = _assert_one_line_error(*_evaluate(_write(tmp_path, data), capsys))
+    assert line.startswith("origin: not a study field") and line.endswith("remove it")
+
+
 def test_study_not_a_mapping(tmp_path, capsys):
     line = _assert_one_line_error(*_evaluate(_write(tmp_path, "- 1\n- 2\n"), capsys))
     assert line.startswith("study: ")
