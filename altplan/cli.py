@@ -15,7 +15,7 @@ import sys
 from reliability.testplan import ReliabilityInputError
 
 from .errors import RunError
-from .study import StudyError
+from .studyfile import StudyError
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3  # a worker or the report failed: internal error, nothing written

@@ -16,7 +16,7 @@ import socket
 import time
 from pathlib import Path
 
-from .study import StudyError
+from .studyfile import StudyError
 
 
 class OutdirLock:

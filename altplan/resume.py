@@ -17,7 +17,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from .study import StudyError
+from .studyfile import StudyError
 
 
 class ResumeError(StudyError):

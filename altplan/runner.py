@@ -32,7 +32,8 @@ from .lock import OutdirLock
 from .publish import Names, publish
 from .resume import Partial
 from .schema import MIN_SAMPLES, on_grid
-from .study import Study, StudyError, build_robot, load_study, sha256
+from .study import Study, build_robot, load_study, sha256
+from .studyfile import StudyError
 from .tasks import zero_failure_hours
 
 

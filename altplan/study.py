@@ -18,7 +18,6 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-import yaml
 from pydantic import ValidationError
 
 from motion import urdf as urdf_io
@@ -29,10 +28,7 @@ from motion.robot import RPM_TO_RAD_S, FixedBody, Joint, RigidBody, Robot, Screw
 from . import packages, workcell
 from .robotfile import LIMIT_FIELDS, Body, Inertia, RobotFile, ScrewTableRobot, UrdfRobot
 from .schema import JointSpec, RobotRef, Study
-
-
-class StudyError(ValueError):
-    """A bad study file; ``str()`` is one line naming the field."""
+from .studyfile import StudyError, one_line, read_text, read_yaml
 
 
 @dataclass(frozen=True)
@@ -53,72 +49,6 @@ class Origin:
         return os.path.relpath(Path(path).resolve(), self.study_path.parent.resolve())
 
 
-# ------------------------------------------------------------------------------ one-line errors
-
-def _format_loc(loc) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif part in ("screw_table", "urdf", "RobotRef", "tuple[float, float, float]",
-                      "Inertia") or str(part).startswith(("tagged-union", "tuple[", "tag:")):
-            continue  # union branch tags add no information
-        else:
-            out += ("." if out else "") + str(part)
-    return out
-
-
-_FIELD_PATH = re.compile(r"[A-Za-z_]\w*(\[\d+\])*(\.[A-Za-z_]\w*(\[\d+\])*)*")
-
-
-def _short(value, limit: int = 60) -> str:
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _one_line(err: ValidationError, where=lambda loc: loc) -> str:
-    """The first error as ``field.path: message``; ``where`` may rewrite the path."""
-    e = err.errors()[0]
-    loc = _format_loc(e["loc"])
-    msg = e["msg"].removeprefix("Value error, ")
-    head, _, rest = msg.partition(": ")
-    if rest and _FIELD_PATH.fullmatch(head):
-        # our validators name the sub-field themselves: "start_deg: ..." -> joints[0].start_deg
-        loc, msg = (f"{loc}.{head}" if loc else head), rest
-    if e["type"] == "missing":
-        msg = "required field is missing; add it"
-    elif e["type"] == "extra_forbidden":
-        msg = "unknown field; remove it or check its spelling"
-    elif e["type"] in ("union_tag_not_found", "union_tag_invalid"):
-        loc, msg = f"{loc}.source", "must be 'screw_table' or 'urdf'"
-    elif "input" in e and e["type"] != "value_error":
-        msg = f"{msg} (got {_short(e['input'])})"
-    loc = where(loc)
-    return f"{loc}: {msg}" if loc else msg
-
-
-def _read_text(path: Path, what: str) -> str:
-    if not path.is_file():
-        raise StudyError(f"{what}: file {str(path)!r} does not exist")
-    try:
-        return path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise StudyError(f"{what}: {str(path)!r} cannot be read ({type(exc).__name__})") from None
-
-
-def _read_yaml(path: Path, what: str) -> dict:
-    text = _read_text(path, what)
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}" if mark else ""
-        raise StudyError(f"{what}: {str(path)!r} is not valid YAML{at}") from None
-    if not isinstance(data, dict):
-        raise StudyError(f"{what}: {str(path)!r} must be a YAML mapping of fields")
-    return data
-
-
 # ------------------------------------------------------------------------------ merging
 
 def _merge(data: dict, study_path: Path) -> tuple[dict, Path | None, dict | None]:
@@ -129,14 +59,14 @@ def _merge(data: dict, study_path: Path) -> tuple[dict, Path | None, dict | None
     try:
         RobotRef.model_validate(robot)
     except ValidationError as err:
-        raise StudyError(_one_line(err, lambda loc: f"robot.{loc}" if loc else "robot")) from None
+        raise StudyError(one_line(err, lambda loc: f"robot.{loc}" if loc else "robot")) from None
     path = (study_path.parent / robot["file"]).resolve()
-    raw = _read_yaml(path, "robot.file")
+    raw = read_yaml(path, "robot.file")
     shown = Origin(study_path).shown(path)
     try:
         RobotFile.model_validate(raw)
     except ValidationError as err:
-        raise StudyError(f"{shown}: " + _one_line(err)) from None
+        raise StudyError(f"{shown}: " + one_line(err)) from None
     merged_robot = {**raw["robot"], **{k: v for k, v in robot.items() if k != "file"}}
     if merged_robot.get("source") == "urdf":  # the URDF is relative to the robot file
         try:
@@ -217,7 +147,7 @@ def _resolve_urdf(study: Study, origin: Origin, where) -> tuple[Study, Origin]:
         path = packages.resolve(r.urdf, origin.study_path.parent, where("robot.urdf")).resolve()
     except packages.PackageError as exc:
         raise StudyError(str(exc)) from None
-    text = _read_text(path, where("robot.urdf"))
+    text = read_text(path, where("robot.urdf"))
     try:
         _, ujoints = urdf_io.parse(text, where("robot.urdf"))
     except urdf_io.UrdfError as exc:
@@ -331,7 +261,7 @@ def _sources(data: dict, robot_raw: dict | None, study: Study) -> dict:
 def load_study(path: str | Path) -> Study:
     """The merged, resolved study; ``study.origin`` says where each part was read from."""
     study_path = Path(path)
-    data = _read_yaml(study_path, "study")
+    data = read_yaml(study_path, "study")
     if "origin" in data:  # a field of the loaded value, not of the file
         raise StudyError("origin: not a study field (altplan records where a study was read "
                          "from itself); remove it")
@@ -341,7 +271,7 @@ def load_study(path: str | Path) -> Study:
     try:
         study = Study.model_validate(merged)
     except ValidationError as err:
-        raise StudyError(_one_line(err, where)) from None
+        raise StudyError(one_line(err, where)) from None
     origin = Origin(study_path, robot_path, limit_sources=_sources(data, robot_raw, study),
                     robot_assumptions=tuple((robot_raw or {}).get("assumptions", [])),
                     payload_in_study=robot_raw is None or "payload" in (data.get("robot") or {}))

@@ -36,7 +36,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from altplan import packages  # noqa: E402
-from altplan.study import StudyError, build_robot, load_study, poses_rad  # noqa: E402
+from altplan.study import build_robot, load_study, poses_rad  # noqa: E402
+from altplan.studyfile import StudyError  # noqa: E402
 from motion import urdf as urdf_io  # noqa: E402
 from motion.pin_dynamics import PinocchioDynamics  # noqa: E402
 from record import append  # noqa: E402

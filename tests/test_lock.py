@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from altplan.lock import OutdirLock
-from altplan.study import StudyError
+from altplan.studyfile import StudyError
 
 ROOT = Path(__file__).resolve().parents[1]
 HOLD = """
