@@ -20,7 +20,7 @@ from reliability.acceleration import acceleration_factor, trapezoid_weights
 from .collision import check as clearance_check
 from .collision import robot_scene
 from .drake_model import DrakeInverseDynamics
-from .limits import JOINT_LIMITS
+from .limits import JOINT_LIMITS, Measured
 from .limits import state as limit_state
 from .load import LoadModel
 from .objective import Safeguards
@@ -160,29 +160,16 @@ def verify(robot: Robot, motion: SplineMotion, x, *, torque_margin, torque_rate_
                 else np.asarray(torque_rate_max_Nm_s, float))
     violations, active = [], []
     finite = [np.all(np.isfinite(a), axis=1) for a in (s.q_rad, s.qd_rad_s, tau)]
-    span = robot.q_max_rad - robot.q_min_rad
+    measured = Measured(tau_ratio, allowed_tau * np.ones(robot.dof), speed_ratio, rate, rate_max,
+                        np.abs(tau).max(axis=1), robot.tau_momentary_Nm, teq,
+                        robot.tau_avg_max_Nm, weq, robot.speed_avg_max_rad_s, margin,
+                        robot.q_max_rad - robot.q_min_rad)
     for i, j in enumerate(robot.joints):
         if not all(f[i] for f in finite):  # NaN compares False below: never let it pass
             violations.append(f"{j.name} motion or torque is not finite")
             continue
-        peak = np.abs(tau[i]).max()
-        # per limit of motion.limits.JOINT_LIMITS: the share of its bound used, and the words
-        used = {"torque": (tau_ratio[i] / allowed_tau[i], f"{100 * tau_ratio[i]:.2f} % of tau_max"
-                           f" (allowed {100 * allowed_tau[i]:.1f} %)"),
-                "speed": (speed_ratio[i], f"{100 * speed_ratio[i]:.2f} % of qd_max"),
-                "rate": (rate[i] / rate_max[i], f"{rate[i]:.0f} N m/s "
-                         f"(bound {rate_max[i]:.0f} N m/s)"),
-                "momentary": (peak / j.tau_momentary_Nm, f"{peak:.1f} N m (gearbox momentary "
-                              f"maximum {j.tau_momentary_Nm:g} N m)"),
-                "avg_torque": (teq[i] / j.tau_avg_max_Nm, f"{teq[i]:.2f} N m "
-                               f"(gearbox limit {j.tau_avg_max_Nm:g} N m)"),
-                "avg_speed": (weq[i] / j.speed_avg_max_rad_s,
-                              f"{weq[i] * 60 / (2 * np.pi):.2f} rpm (gearbox limit "
-                              f"{j.speed_avg_max_rad_s * 60 / (2 * np.pi):.4g} rpm)"),
-                "angle": (1.0 - margin[i] / span[i],
-                          f"outside limits by {np.degrees(-margin[i]):.2f} deg")}
         for lim in JOINT_LIMITS:
-            share, text = used[lim.key]
+            share, text = lim.used(measured, i)
             st = limit_state(share)
             if st == "viol":
                 violations.append(f"{j.name} {lim.name} {text}")

@@ -113,46 +113,62 @@ def _case_view(i: int, c: dict, rec: int | None, joints: list[dict], variant: st
 _NOTE = {"viol": "VIOLATED: ", "active": "active: "}
 
 
+_SHOW = {"pct2": lambda v: fmt_fixed(100 * v, 2), "pct1": lambda v: fmt_fixed(100 * v, 1),
+         "fixed2": lambda v: fmt_fixed(v, 2), "fixed0": lambda v: fmt_fixed(v, 0), "g": fmt_g}
+
+
 def _limit_cell(lim, c: dict, jt: dict, j: int) -> tuple[str, float | None]:
-    """One joint's cell of limit ``lim`` (motion.limits): its text and the share of its bound
-    used (None: no bound)."""
+    """One joint's cell of limit ``lim`` (motion.limits), as the limit says it is shown: its
+    text and the share of its bound used (None: no bound)."""
     v = c.get(lim.value_key)
     if v is None:
         return DASH, None
     v = float(v[j])
-    if lim.key == "torque":
-        return fmt_fixed(100 * v, 2), v / float(jt.get("torque_margin") or 1.0)
-    if lim.key == "speed":
-        return fmt_fixed(100 * v, 2), v
-    if lim.key == "angle":
-        span = float(jt["q_max_deg"]) - float(jt["q_min_deg"])
-        return fmt_fixed(v, 2), 1.0 - v / span
+    text = _SHOW[lim.show](v)
+    if lim.margin:  # a distance to the nearer limit, against the joint's range
+        return text, 1.0 - v / (float(jt["q_max_deg"]) - float(jt["q_min_deg"]))
+    if lim.bound_key is None:  # a ratio to 100 %
+        return text, v
     bound = jt.get(lim.bound_key)
-    if lim.key == "rate":
-        return fmt_fixed(v, 0), None if bound is None else v / float(bound)
-    if bound is None:  # a gearbox average without a catalogue limit
-        return fmt_g(v), None
-    return f"{fmt_g(v)} / {fmt_g(bound)}", v / float(bound)
+    if bound is None:
+        return text, None
+    if lim.show == "g" and not lim.bound_header:  # the bound in the cell itself
+        text = f"{text} / {fmt_g(bound)}"
+    return text, v / float(bound)
+
+
+def limit_columns() -> list[dict]:
+    """The limit table's columns: each shown limit, and its bound where it has a column; widths
+    in % of the page (a "value / bound" cell is the widest)."""
+    cols = []
+    for lim in JOINT_LIMITS:
+        if lim.shown:
+            wide = lim.show == "g" and not lim.bound_header
+            cols.append({"key": lim.key, "header": lim.header, "cell": True,
+                         "width": 12 if wide else 9})
+            if lim.bound_header:
+                cols.append({"key": lim.key, "header": lim.bound_header, "cell": False,
+                             "width": 7})
+    return cols
 
 
 def _limit_rows(c: dict, joints: list[dict]) -> list[dict]:
     rows = []
     for j, jt in enumerate(joints):
-        cells, notes = {}, []
+        cells, bounds, notes = {}, {}, []
         for lim in JOINT_LIMITS:
             if not lim.shown:
                 continue
             text, used = _limit_cell(lim, c, jt, j)
             st = "" if used is None else limit_state(used)
             cells[lim.key] = {"text": text, "state": st}
+            if lim.bound_header:
+                b = jt.get(lim.bound_key)
+                bounds[lim.key] = DASH if b is None else _SHOW[lim.bound_show](float(b))
             if st:
                 notes.append(_NOTE[st] + lim.name)
-        margin = float(jt.get("torque_margin") or 1.0)
-        rate_max = jt.get("torque_rate_max_Nm_s")
         viol = any(n.startswith("VIOLATED") for n in notes)
-        rows.append({"joint": wrap_name(jt["name"]), "cells": cells,
-                     "torque_limit": fmt_fixed(100 * margin, 1),
-                     "rate_limit": fmt_fixed(rate_max, 0) if rate_max is not None else DASH,
+        rows.append({"joint": wrap_name(jt["name"]), "cells": cells, "bounds": bounds,
                      "status": "; ".join(notes) or "OK", "viol": viol})
     return rows
 
@@ -351,6 +367,7 @@ def build_view(res: dict, outdir: Path) -> dict:
         "inputs": inputs_view(res), "dof": dof, "joint_names": [str(j["name"]) for j in joints],
         "af_blocks": blocks, "cases": views, "status_rows": status_rows(cases, fmt_g, fmt_pct, fmt_hours),
         "figures": figures, "recheck": recheck,
+        "limit_columns": limit_columns(),
         "limits": [{"case": views[i], "rows": _limit_rows(c, joints), "clearance": clearance_row(c)}
                    for i, c in enumerate(cases)],
         "sample_size": _sample_size_view(res),
