@@ -3,9 +3,11 @@
 Each :class:`Limit` says what it bounds, in which unit, what bounds it, where the optimizer
 imposes it, which results.json keys carry it, how the 1 ms verification measures it
 (:meth:`Limit.used`) and how the report shows it; :func:`state` says whether a share of a bound
-is violated, active or neither. The 1 ms verification (:func:`motion.solver.verify`) and the
-report's limit table (``altplan.report``) iterate over :data:`JOINT_LIMITS` and share the
-tolerances below: a new limit is one entry here, plus its constraint in :mod:`motion.objective`.
+is violated, active or neither. The 1 ms verification (:func:`motion.solver.verify`), the
+report's limit table and its independent re-check from the CSVs (``altplan.report``: the
+re-check computes each value its own way, for the limits it knows) iterate over
+:data:`JOINT_LIMITS` and share the tolerances below: a new limit is one entry here, plus its
+constraint in :mod:`motion.objective` (and its field in the verification and results.json).
 """
 
 from __future__ import annotations

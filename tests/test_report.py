@@ -394,3 +394,27 @@ def test_figure_5_1_caption_counts_what_it_plots(rendered):
     cap = _norm(re.search(r"<b>Figure 5.1</b>(.*?)</figcaption>", rendered["html"], re.S)[1])
     assert f"): {n} iterates," in cap, cap
     assert f"took {rec['iterations']} iterations" in cap, cap
+
+
+def test_recheck_covers_the_list_of_limits_and_catches_a_wrong_average(fixture_dir):
+    """Table 7.2 re-computes every shown limit of motion.limits it can from the CSV (averages
+    included); an average torque in results.json 2 % off the CSV's is a MISMATCH."""
+    from altplan.report.load import load_trajectory
+    from altplan.report.recheck import recheck_case, recheck_columns
+    from motion.limits import JOINT_LIMITS
+
+    assert {c["key"] for c in recheck_columns()} == {
+        lim.key for lim in JOINT_LIMITS if lim.shown}
+    res = json.loads((fixture_dir / "results.json").read_text())
+    joints = res["inputs"]["joints"]
+    case = res["cases"][res["recommended"]["index"]]
+    opt = load_trajectory(fixture_dir / case["trajectory_csv"], len(joints))
+    assert recheck_case(case, opt, None, joints)["ok"]
+    from altplan.report.recheck import limit_peaks
+    teq = limit_peaks(opt, joints)["avg_torque"].tolist()  # the synthetic fixture has none
+    assert recheck_case(dict(case, avg_torque_Nm=teq), opt, None, joints)["ok"]
+    case = dict(case, avg_torque_Nm=teq)
+    wrong = dict(case, avg_torque_Nm=[1.02 * v for v in teq])
+    out = recheck_case(wrong, opt, None, joints)
+    moving = [r for r, v in zip(out["rows"], case["avg_torque_Nm"]) if v > 0]
+    assert not out["ok"] and moving and not any(r["ok"] for r in moving)

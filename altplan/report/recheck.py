@@ -6,14 +6,16 @@ from __future__ import annotations
 
 
 import numpy as np
+
+from motion.limits import JOINT_LIMITS
+
 from .fmt import DASH, RPM_PER_RAD_S, fmt_fixed, fmt_pct, fmt_sci, fmt_tf, wrap_name
 from .load import Trajectory
 
 
 
 # Tolerances of the renderer's independent re-check against the trajectory CSVs.
-RECHECK_TOL = {"af_rel": 0.01, "ratio_abs": 0.005, "angle_deg": 0.1, "rate_rel": 0.05,
-               "pose_deg": 0.05, "end_speed_rpm": 0.05, "t_f_s": 1.5e-3}
+RECHECK_TOL = {"af_rel": 0.01, "pose_deg": 0.05, "end_speed_rpm": 0.05, "t_f_s": 1.5e-3}
 
 
 def acceleration_factors(tr: Trajectory, joints: list[dict]) -> np.ndarray:
@@ -29,44 +31,86 @@ def acceleration_factors(tr: Trajectory, joints: list[dict]) -> np.ndarray:
 
 
 def limit_peaks(tr: Trajectory, joints: list[dict]) -> dict[str, np.ndarray]:
+    """The re-check's own computation, from a trajectory CSV, of each limit's value as
+    results.json gives it (keys of motion.limits.JOINT_LIMITS; a limit without one here is not
+    re-checked): peak ratios, angle margin, torque rate by central differences, and the
+    averages of Eqs. (8)-(9) by the trapezoidal rule."""
     qdeg = np.rad2deg(tr.q)
     qmin = np.array([float(j["q_min_deg"]) for j in joints])[:, None]
     qmax = np.array([float(j["q_max_deg"]) for j in joints])[:, None]
+    alpha = np.array([float(j["alpha"]) for j in joints])[:, None]
+    w = np.abs(tr.qd)
+    dt = np.diff(tr.t)
+
+    def integral(f):
+        return np.sum(0.5 * (f[:, 1:] + f[:, :-1]) * dt, axis=1)
+
+    S1 = integral(w)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        teq = np.where(S1 > 0, (integral(w * np.abs(tr.tau) ** alpha) / S1) ** (1 / alpha[:, 0]),
+                       0.0)
     return {
         "torque": np.max(np.abs(tr.tau), axis=1) / np.array([float(j["tau_max_Nm"]) for j in joints]),
         "speed": np.max(np.abs(tr.qd * RPM_PER_RAD_S), axis=1)
         / np.array([float(j["qd_max_rpm"]) for j in joints]),
         "angle": np.min(np.minimum(qdeg - qmin, qmax - qdeg), axis=1),
         "rate": np.max(np.abs(np.gradient(tr.tau, tr.t, axis=1)), axis=1),
+        "avg_torque": teq,
+        "avg_speed": S1 / (tr.t[-1] - tr.t[0]) * RPM_PER_RAD_S,
     }
+
+
+# How the difference from results.json is measured and allowed, per re-checked limit:
+# (kind, tolerance, column unit); "abs" in the value's own unit (ratios in percentage points),
+# "rel" relative to results.json's value.
+_DIFF = {"torque": ("abs", 0.005, "pp"), "speed": ("abs", 0.005, "pp"),
+         "rate": ("rel", 0.05, "%"), "avg_torque": ("rel", 0.01, "%"),
+         "avg_speed": ("rel", 0.01, "%"), "angle": ("abs", 0.1, "deg")}
+
+
+def recheck_columns() -> list[dict]:
+    """The re-check table's limit columns: every limit of the list the re-check computes."""
+    return [{"key": lim.key, "header": f"Δ {lim.name} [{_DIFF[lim.key][2]}]"}
+            for lim in JOINT_LIMITS if lim.key in _DIFF and lim.shown]
+
+
+def _diff(key: str, mine: float, reported: float) -> tuple[str, bool]:
+    kind, tol, unit = _DIFF[key]
+    if kind == "rel":
+        d = abs(mine / reported - 1.0) if reported else abs(mine)
+        return fmt_pct(d, 2), d <= tol
+    d = abs(mine - reported)
+    return fmt_fixed(100 * d if unit == "pp" else d, 3), d <= tol
 
 
 def recheck_case(case: dict, opt: Trajectory, init: Trajectory | None,
                  joints: list[dict]) -> dict:
-    """Recompute AF (Eq. 10) and the limit peaks from the CSVs, compare with results.json."""
+    """Recompute AF (Eq. 10) and every limit's value from the CSVs, compare with results.json."""
     tol = RECHECK_TOL
     af = acceleration_factors(opt, joints)
     af0 = acceleration_factors(init, joints) if init is not None else None
     pk = limit_peaks(opt, joints)
+    cols = recheck_columns()
+    by_key = {lim.key: lim for lim in JOINT_LIMITS}
     rows, all_ok = [], True
     for j, jt in enumerate(joints):
         d_af = abs(af[j] / case["af_optimal"][j] - 1.0)
         d_af0 = abs(af0[j] / case["af_initial"][j] - 1.0) if af0 is not None else None
-        d_tau = abs(pk["torque"][j] - case["peak_torque_ratio"][j])
-        d_qd = abs(pk["speed"][j] - case["peak_speed_ratio"][j])
-        d_ang = abs(pk["angle"][j] - case["angle_margin_deg"][j])
-        rep_rate = float(case["peak_torque_rate_Nm_s"][j])
-        d_rate = abs(pk["rate"][j] / rep_rate - 1.0) if rep_rate else abs(pk["rate"][j])
-        ok = (d_af <= tol["af_rel"] and (d_af0 is None or d_af0 <= tol["af_rel"])
-              and d_tau <= tol["ratio_abs"] and d_qd <= tol["ratio_abs"]
-              and d_ang <= tol["angle_deg"] and d_rate <= tol["rate_rel"])
+        ok = d_af <= tol["af_rel"] and (d_af0 is None or d_af0 <= tol["af_rel"])
+        diffs = []
+        for col in cols:
+            reported = case.get(by_key[col["key"]].value_key)
+            if reported is None:
+                diffs.append(DASH)
+                continue
+            text, fine = _diff(col["key"], float(pk[col["key"]][j]), float(reported[j]))
+            diffs.append(text)
+            ok &= fine
         all_ok &= ok
         rows.append({"joint": wrap_name(jt["name"]), "af_reported": fmt_sci(case["af_optimal"][j]),
                      "af_csv": fmt_sci(af[j]), "d_af": fmt_pct(d_af, 3),
                      "d_af0": fmt_pct(d_af0, 3) if d_af0 is not None else DASH,
-                     "d_tau": fmt_fixed(100 * d_tau, 3), "d_qd": fmt_fixed(100 * d_qd, 3),
-                     "d_ang": fmt_fixed(d_ang, 3), "d_rate": fmt_pct(d_rate, 2),
-                     "ok": ok})
+                     "diffs": diffs, "ok": ok})
     checks = []
 
     def add(label: str, ok: bool, detail: str) -> None:
@@ -91,9 +135,14 @@ def recheck_case(case: dict, opt: Trajectory, init: Trajectory | None,
     add("At rest at start and end, q̇(0) = q̇(t_f) = 0", vend <= tol["end_speed_rpm"],
         f"max |q̇| {vend:.4f} rpm")
     return {"rows": rows, "checks": checks, "ok": all_ok,
-            "tolerances": (f"AF {fmt_pct(tol['af_rel'], 0)} relative, peak ratios "
-                           f"{100 * tol['ratio_abs']:g} percentage points, angle margin "
-                           f"{tol['angle_deg']:g} deg, torque rate {fmt_pct(tol['rate_rel'], 0)}")}
+            "columns": cols,
+            "tolerances": f"AF {fmt_pct(tol['af_rel'], 0)} relative; " + ", ".join(
+                f"{lim.name} {_tol_text(lim.key)}" for lim in JOINT_LIMITS
+                if lim.key in _DIFF and lim.shown)}
 
 
-# ------------------------------------------------------------------------------ figures
+def _tol_text(key: str) -> str:
+    kind, tol, unit = _DIFF[key]
+    if kind == "rel":
+        return fmt_pct(tol, 0)
+    return f"{100 * tol:g} percentage points" if unit == "pp" else f"{tol:g} {unit}"
