@@ -249,13 +249,17 @@ def closest(p: Problem, motion: SplineMotion, starts: list, ranges: JointRanges,
             maxiter: int = MAXITER) -> None:
     """How close to equal life the joints come together: :class:`Band` from each start, the
     narrowest verified result kept in ``ranges.closest_*`` (the starts themselves count when
-    they are within every limit). The joint ranges say where each joint can go alone; this says
-    whether they can go there at once. Panda case01 of the robustness benchmark (seed 1), from
+    they are within every limit); every such motion also widens the joints' ranges (seed 2's
+    UR10 case08: the band's motion had the elbow at AF 0.00346, below its searched minimum
+    0.00423). The joint ranges say where each joint can go alone; this says whether they can go
+    there at once. Panda case01 of the robustness benchmark (seed 1), from
     the uniform motion: m = 17, 5.6x apart after 554 iterations (9 s); m = 31, 1.92x after 1036
     (63 s), while 250 iterations left it 7.8x apart and not converged: hence the full limit."""
     T_n = p.T_n_h
 
     def keep(x, v):
+        if v.feasible:  # a motion within every limit widens every joint's range, as any does
+            ranges.add(x, v.af)
         a = np.asarray(v.af) / T_n
         if v.feasible and np.all(a > 0) and a.max() / a.min() < ranges.closest_ratio:
             ranges.closest_ratio = float(a.max() / a.min())

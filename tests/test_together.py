@@ -84,6 +84,8 @@ def test_closest_meets_where_equal_life_exists(tmp_path):
     assert r.closest_starts == 1 and r.closest_converged and not r.apart()
     a = np.asarray(r.closest_af) / problem.T_n_h
     assert a.max() / a.min() == pytest.approx(r.closest_ratio) and r.closest_ratio < 1.01
+    # the closest motion is within every limit, so it lies inside (and widened) the ranges
+    assert np.all(r.lo <= np.asarray(r.closest_af)) and np.all(np.asarray(r.closest_af) <= r.hi)
 
 
 def test_closest_stays_apart_where_the_ranges_do_not_overlap(tmp_path):
