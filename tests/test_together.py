@@ -101,3 +101,30 @@ def test_found_is_unaffected_by_the_together_search():
     c.converged_equal = True
     c.verification.drake_max_rel_diff = 0.0
     assert _status(c, _ranges(10.0), NAMES)[0] == FOUND
+
+
+@pytest.mark.slow  # every m up to 31 and the band there: about a minute
+def test_auto_m_case_not_found_is_searched_together_and_says_so(tmp_path):
+    """planar2 with the elbow's gearbox rated 100x higher and m left to the tool: every m is
+    tried, the ranges stay disjoint, and the joints were also searched together (the band's
+    figure is in results.json) before the case is called impossible."""
+    import json
+
+    from altplan.cli import main
+
+    data = yaml.safe_load((ROOT / "tests/studies/planar2.yaml").read_text())
+    data["robot"]["urdf"] = str((ROOT / "tests/robots/planar2.urdf").resolve())
+    data["joints"][1]["gearbox"]["rated_torque_Nm"] = 2000
+    data["motion"].pop("control_points")
+    data["motion"]["objectives"] = ["equalize", "shortest"]
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "-o", str(out), "--no-pdf", "--cycle-times", "1"]) == 1
+    for c in json.loads((out / "results.json").read_text())["cases"]:
+        assert c["equal_life"] == "impossible", c["status_reason"]
+        assert [t["m"] for t in c["control_points_tried"]] == [10, 17, 31]
+        together = c["closest_together"]
+        assert together["starts"] >= 1 and together["ratio"] > APART  # impossible by the ranges
+        (lo0, _), (_, hi1) = c["af_reachable"]
+        assert hi1 < lo0  # disjoint even with the band's motions added
