@@ -156,7 +156,8 @@ def run_case(case: dict, folder: Path) -> dict:
         row[c["objective"]] = c["equal_life"]
         row[f"{c['objective']}_m"] = c["control_points"]
         together = c.get("closest_together") or {}
-        row[f"{c['objective']}_apart"] = together.get("ratio")
+        row[f"{c['objective']}_apart"] = together.get("ratio")  # searched together: how far
+        row[f"{c['objective']}_apart_decides"] = bool(together.get("apart"))
         if c["objective"] == "shortest":
             row["bound_fraction"] = c["bound_fraction"]
     return row
@@ -172,7 +173,7 @@ def summary(rows: list[dict]) -> list[str]:
     # impossible because the joints searched together stayed apart (ranges overlapping one by
     # one), told apart from ranges that do not overlap at all
     apart = sum(1 for r in rows for o in ("equalize", "shortest")
-                if r.get(o) == "impossible" and r.get(f"{o}_apart") is not None)
+                if r.get(o) == "impossible" and r.get(f"{o}_apart_decides"))
     lines = [f"{len(rows)} cases x 2 objectives = {n}: " + ", ".join(
         f"{k} {v} ({100 * v / n:.0f} %)" for k, v in counts.items() if v)
         + (f"; of the impossible, {apart} overlap one by one but stay apart together"
