@@ -61,7 +61,7 @@ def problem(study: Study) -> Problem:
                    study.motion.dt_s)
 
 
-# Per worker process: bundle digest (or study path) -> (study, problem), built once; a bundle's
+# Per worker process: bundle digest -> (study, problem), built once; a bundle's
 # files never change under its digest, so neither can what is built from them.
 _PROBLEMS: dict[str, tuple[Study, Problem]] = {}
 

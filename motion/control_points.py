@@ -29,8 +29,8 @@ from .objective import Equalize, Shortest
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .solver import MAXITER, drake_checked
-from .testmode import (Design, Route, _found, _keep_if_better, _level, _with_totals, add_ranges,
-                       design, improve_from, range_starts)
+from .testmode import (Design, Route, _found, _level, _with_totals, add_ranges, design,
+                       improve_from, range_starts)
 from .trajectory import SplineMotion
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
@@ -224,8 +224,6 @@ def _together(p: Problem, mo: SplineMotion, d: Design) -> None:
         return
     name = f"the closest motion found (levels within {r.closest_ratio:.3g}x)"
     if "shortest" in d.cases and not _found(d.cases["shortest"]):
-        c = p.optimize(mo, [Shortest], x0=r.closest_x, verify_drake=False,
-                       af_initial=d.cases["shortest"].af_initial)
-        _keep_if_better(p.robot, mo, d, name, c)
+        improve_from(p, mo, d, [(name, r.closest_x)])
     if "equalize" in d.cases and not _found(d.cases["equalize"]):
         _equalize_route(p, mo, d, name, r.closest_x)

@@ -140,18 +140,15 @@ class Band(Shortest):
         return g
 
     def level_constraints(self):
-        n = self.n
-        lo = np.hstack([np.zeros((n, self.n * self.nf)), -np.ones((n, 1)), np.zeros((n, 1))])
-        hi = np.hstack([np.zeros((n, self.n * self.nf)), np.zeros((n, 1)), np.ones((n, 1))])
+        one, zero = np.ones((self.n, 1)), np.zeros((self.n, 1))
 
         def fun(z):
             la = self.log_a(self.load.evaluate(self.x_of(z), grad=False))
             return np.concatenate([la - z[-2], z[-1] - la])
 
-        def jac(z):
+        def jac(z):  # rows: d/d(x, l, u) of log a_i - l, then of u - log a_i
             e = self.load.evaluate(self.x_of(z), grad=True)
             d = e.daf_dx / e.af[:, None]
-            return np.vstack([lo + np.hstack([d, np.zeros((n, 2))]),
-                              hi - np.hstack([d, np.zeros((n, 2))])])
+            return np.vstack([np.hstack([d, -one, zero]), np.hstack([-d, zero, one])])
 
         return [{"type": "ineq", "fun": fun, "jac": jac}]
