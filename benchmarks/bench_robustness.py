@@ -139,18 +139,26 @@ def draw(seed: int, count: int, folder: Path) -> list[dict]:
     return cases
 
 
-def run_case(case: dict, folder: Path) -> dict:
+def run_case(case: dict, folder: Path, reuse: bool = False) -> dict:
     out = folder / (case["name"] + "_out")
+    done = out / "results.json"
+    if reuse and done.exists():  # a case of a stopped run: its own run wall, as measured then
+        wall = json.loads(done.read_text())["provenance"]["wall_s"]
+        return _row(dict(case, wall_s=wall, exit=0, reused=True), out, None)
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "altplan.cli", "run", case["study"], "-o",
                            str(out), "--jobs", "1", "--no-pdf"], cwd=ROOT, capture_output=True,
                           text=True)
     wall = time.perf_counter() - t0
-    row = dict(case, wall_s=round(wall, 1), exit=proc.returncode)
+    return _row(dict(case, wall_s=round(wall, 1), exit=proc.returncode), out, proc)
+
+
+def _row(row: dict, out: Path, proc) -> dict:
     try:
         doc = json.loads((out / "results.json").read_text())
     except OSError:
-        row["error"] = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+        row["error"] = (proc.stderr.strip().splitlines() or ["no output"])[-1] if proc else \
+            "no results.json"
         return row
     for c in doc["cases"]:
         row[c["objective"]] = c["equal_life"]
@@ -194,6 +202,9 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--keep", help="folder for the studies and outputs (default: a temp dir)")
     ap.add_argument("--out", help="append the summary to this Markdown file")
+    ap.add_argument("--reuse", action="store_true",
+                    help="take the cases already finished in --keep as they are (a stopped run, "
+                    "continued; their walls are those of that run)")
     a = ap.parse_args(argv)
     folder = Path(a.keep) if a.keep else Path(tempfile.mkdtemp(prefix="altplan_robust_"))
     folder.mkdir(parents=True, exist_ok=True)
@@ -201,7 +212,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     rows = []
     with ThreadPoolExecutor(a.jobs) as pool:
-        for row in pool.map(lambda c: run_case(c, folder), cases):
+        for row in pool.map(lambda c: run_case(c, folder, a.reuse), cases):
             rows.append(row)
             print(f"{row['name']:<14} {row['robot']:<5} {row['mass_kg']:5.2f} kg "
                   f"{100 * row['offset_m']:4.1f} cm t_f {row['t_f_s']:.1f} s: equalize "
