@@ -59,7 +59,10 @@ def _payload(robot) -> dict | None:
 def inputs(study: Study, robot, objectives: list[str], cycle_times: list[float],
             searched: bool) -> dict:
     joints = []
-    margin, rate = study.per_joint("torque_margin"), study.per_joint("torque_rate_max_Nm_s")
+    margin, speed = study.per_joint("torque_margin"), study.per_joint("speed_margin")
+    own = np.array([np.inf if j.tau_rate_max_Nm_s is None else j.tau_rate_max_Nm_s
+                    for j in study.joints])  # the robot's own, and the study's: the smaller
+    rate = np.minimum(study.per_joint("torque_rate_max_Nm_s"), own)
     sources = study.origin.limit_sources
     sized = plan.sizing(study)
     for i, (j, rj) in enumerate(zip(study.joints, robot.joints)):
@@ -80,6 +83,9 @@ def inputs(study: Study, robot, objectives: list[str], cycle_times: list[float],
                        else list(g.weibull_beta_range), **sized[i].to_dict(),
                        "torque_margin": float(margin[i]),
                        "torque_rate_max_Nm_s": None if np.isinf(rate[i]) else float(rate[i]),
+                       "speed_margin": float(speed[i]),
+                       "qdd_max_rad_s2": j.qdd_max_rad_s2, "qddd_max_rad_s3": j.qddd_max_rad_s3,
+                       "limits_source": j.limits_source,
                        "start_deg": j.start_deg, "end_deg": j.end_deg})
     m = study.motion
     o = study.origin
@@ -87,6 +93,8 @@ def inputs(study: Study, robot, objectives: list[str], cycle_times: list[float],
         "robot": {"name": robot.name, "source": robot.source, "dof": robot.dof,
                   "payload": _payload(robot), "total_mass_kg": robot.chain.total_mass_kg,
                   "rated_payload_kg": study.robot.rated_payload_kg,
+                  "mount_rpy_deg": list(study.robot.mount_rpy_deg),
+                  "gravity_base_m_s2": robot.chain.gravity_base_m_s2.tolist(),
                   "controller": getattr(study.robot, "controller", None),
                   "controller_period_s": getattr(study.robot, "controller_period_s", None),
                   "rated_payload_source": study.robot.rated_payload_source,

@@ -205,6 +205,8 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
         "ranges_wall_s": None if design.ranges is None else round(design.ranges.wall_s, 3),
         "peak_torque_ratio": v.peak_torque_ratio, "peak_speed_ratio": v.peak_speed_ratio,
         "angle_margin_deg": v.angle_margin_deg, "peak_torque_rate_Nm_s": v.peak_torque_rate_Nm_s,
+        "peak_acceleration_rad_s2": v.peak_acceleration_rad_s2,
+        "peak_jerk_rad_s3": v.peak_jerk_rad_s3,
         "avg_torque_Nm": v.avg_torque_Nm,
         "avg_speed_rpm": [w / RPM_TO_RAD_S for w in v.avg_speed_rad_s],
         "violations": v.violations, "active_limits": v.active_limits,

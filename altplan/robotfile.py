@@ -240,6 +240,11 @@ class _RobotBase(_Model):
 
     name: str
     gravity_m_s2: Pos = 9.81
+    mount_rpy_deg: Vec3 = Field(
+        (0.0, 0.0, 0.0), description="the base's orientation in the world, roll-pitch-yaw as "
+        "in URDF: (0, 0, 0) on the floor, (180, 0, 0) on the ceiling, (0, 90, 0) on a wall; "
+        "gravity in the base frame follows. The work cell (floor plane, boxes) stays in the "
+        "base frame: its floor is the surface the robot is mounted on")
     payload: Payload | None = None
     payload_design: PayloadDesign | None = None
     rated_payload_kg: Pos | None = Field(None, description="the maker's rated payload: no "
@@ -346,6 +351,17 @@ class RobotJoint(_Model):
     q_max_deg: float | None = None
     qd_max_rpm: Pos | None = None
     tau_max_Nm: Pos | None = None
+    qdd_max_rad_s2: Pos | None = Field(
+        None, description="the robot's own joint acceleration limit (e.g. its controller's); "
+                          "a hard constraint of every solve, checked at 1 ms (none: unbounded)")
+    qddd_max_rad_s3: Pos | None = Field(
+        None, description="the robot's own joint jerk limit, as qdd_max_rad_s2")
+    tau_rate_max_Nm_s: Pos | None = Field(
+        None, description="the robot's own joint torque-rate limit; the smaller of it and "
+                          "motion.torque_rate_max_Nm_s bounds |dtau/dt|")
+    limits_source: str | None = Field(
+        None, description="where the limits written for this joint come from (a maker's "
+                          "datasheet, its controller's documentation)")
     gearbox: Gearbox | None = None
 
     @model_validator(mode="after")

@@ -98,6 +98,10 @@ class MotionSpec(_Model):
     torque_rate_max_Nm_s: Pos | list[Pos | None] | dict[str, Pos] | None = Field(
         None, description="bound on |dtau/dt|: one value, a list in joint order, or "
                           "{joint name: value} (others unbounded)")
+    speed_margin: Margin | list[Margin] | dict[str, Margin] = Field(
+        1.0, description="allowed fraction of qd_max (keeps the motion below a safety "
+                         "controller's speed limit): one value, a list in joint order, or "
+                         "{joint name: value} (others 1.0)")
 
     @model_validator(mode="after")
     def _grid(self):
@@ -179,6 +183,7 @@ class RobotRef(_Model):
     file: str = Field(description="robot file, relative to the study")
     name: str | None = None
     gravity_m_s2: Pos | None = None
+    mount_rpy_deg: Vec3 | None = None
     payload: Payload | None = None
     payload_design: PayloadDesign | None = None
     locked_joints: dict[str, float] | None = None
@@ -256,7 +261,7 @@ class Study(_StudyBase):
         dup = sorted({x for x in names if names.count(x) > 1})
         if dup:
             raise ValueError(f"joints: {', '.join(dup)} listed more than once; list each joint once")
-        for key in ("torque_margin", "torque_rate_max_Nm_s"):
+        for key in ("torque_margin", "torque_rate_max_Nm_s", "speed_margin"):
             v = getattr(self.motion, key)
             if isinstance(v, list) and len(v) != n:
                 raise ValueError(f"motion.{key}: {len(v)} values for {n} joints")
@@ -268,7 +273,7 @@ class Study(_StudyBase):
     def per_joint(self, key: str, none=np.inf) -> np.ndarray:
         """A per-joint motion setting as an array in joint order (``none`` where unset)."""
         v = getattr(self.motion, key)
-        default = 1.0 if key == "torque_margin" else None
+        default = 1.0 if key in ("torque_margin", "speed_margin") else None
         if isinstance(v, dict):
             v = [v.get(j.name, default) for j in self.joints]
         v = v if isinstance(v, list) else [v] * len(self.joints)

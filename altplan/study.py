@@ -24,7 +24,7 @@ from pydantic import ValidationError
 from motion import urdf as urdf_io
 from motion.drake_model import (RobotModelError, build_plant, chain_from_plant, chain_joints,
                                 check_inertia, parser_notes)
-from motion.robot import RPM_TO_RAD_S, FixedBody, Joint, RigidBody, Robot, ScrewChain
+from motion.robot import RPM_TO_RAD_S, FixedBody, Joint, RigidBody, Robot, ScrewChain, rpy_matrix
 
 from . import packages, traps, workcell
 from .robotfile import LIMIT_FIELDS, Body, Inertia, RobotFile, ScrewTableRobot, UrdfRobot
@@ -315,7 +315,16 @@ def _joint(spec: JointSpec) -> Joint:
                  g.rated_speed_rpm * RPM_TO_RAD_S, g.alpha,
                  inf if g.momentary_torque_Nm is None else g.momentary_torque_Nm,
                  inf if g.avg_torque_max_Nm is None else g.avg_torque_max_Nm,
-                 inf if g.avg_speed_max_rpm is None else g.avg_speed_max_rpm * RPM_TO_RAD_S)
+                 inf if g.avg_speed_max_rpm is None else g.avg_speed_max_rpm * RPM_TO_RAD_S,
+                 inf if spec.qdd_max_rad_s2 is None else spec.qdd_max_rad_s2,
+                 inf if spec.qddd_max_rad_s3 is None else spec.qddd_max_rad_s3)
+
+
+def _mount(r) -> tuple | None:
+    """The base's orientation in the world as rows of R (None: upright, gravity along -z)."""
+    if not any(r.mount_rpy_deg):
+        return None
+    return tuple(map(tuple, rpy_matrix(np.radians(r.mount_rpy_deg))))
 
 
 def rigid_body(b: Body) -> RigidBody:
@@ -347,7 +356,8 @@ def build_robot(study: Study, study_path: str | Path | None = None) -> Robot:
             raise StudyError(str(exc)) from None
         fixed = () if p is None else (FixedBody(p.parent_link - 1, p.M, rigid_body(p)),)
         chain = ScrewChain(np.array([l.M for l in r.links]), np.array([l.screw for l in r.links]),
-                           tuple(rigid_body(l) for l in r.links), fixed, r.gravity_m_s2)
+                           tuple(rigid_body(l) for l in r.links), fixed, r.gravity_m_s2,
+                           _mount(r))
         robot = Robot(r.name, chain, joints, None, fixed[0] if fixed else None)
         # Drake checks every body's inertia (e.g. the triangle inequality) here, not later
         bodies = [(f"robot.links[{i}]", b) for i, b in enumerate(chain.links)]
@@ -367,7 +377,7 @@ def build_robot(study: Study, study_path: str | Path | None = None) -> Robot:
                   origin.urdf_text, payload, "urdf")
     messages: list[str] = []
     try:
-        chain = chain_from_plant(build_plant(probe, messages), r.gravity_m_s2)
+        chain = chain_from_plant(build_plant(probe, messages), r.gravity_m_s2, _mount(r))
     except RobotModelError as exc:
         raise StudyError(str(exc)) from None
     except RuntimeError as exc:

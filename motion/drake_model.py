@@ -126,7 +126,7 @@ def build_plant(robot: Robot, notes: list[str] | None = None) -> MultibodyPlant:
                        robot.payload)
     else:
         _add_screw_chain(plant, robot.chain)
-    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, -robot.chain.gravity_m_s2])
+    plant.mutable_gravity_field().set_gravity_vector(robot.chain.gravity_base_m_s2)
     plant.Finalize()
     return plant
 
@@ -187,7 +187,7 @@ def chain_joints(plant: MultibodyPlant) -> list[RevoluteJoint]:
     return ordered
 
 
-def chain_from_plant(plant: MultibodyPlant, gravity_m_s2: float) -> ScrewChain:
+def chain_from_plant(plant: MultibodyPlant, gravity_m_s2: float, mount_R=None) -> ScrewChain:
     """The paper's screw form of a finalized serial revolute plant, evaluated at q = 0.
 
     Every body welded to a moving link (fixed URDF links, locked joints, the payload) is merged
@@ -209,7 +209,7 @@ def chain_from_plant(plant: MultibodyPlant, gravity_m_s2: float) -> ScrewChain:
         mass, com, I = split_spatial_inertia(G)
         links.append(RigidBody(float(mass), tuple(com), tuple(map(tuple, I))))
         previous = child
-    return ScrewChain(np.array(M), np.array(S), tuple(links), (), gravity_m_s2)
+    return ScrewChain(np.array(M), np.array(S), tuple(links), (), gravity_m_s2, mount_R)
 
 
 class DrakeInverseDynamics:

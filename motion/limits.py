@@ -40,6 +40,11 @@ class Measured:
     weq_max_rad_s: np.ndarray
     margin_rad: np.ndarray  # to the nearer angle limit (negative: outside)
     span_rad: np.ndarray  # q_max - q_min
+    speed_allowed: np.ndarray  # the speed margin (fraction of qd_max)
+    qdd_peak: np.ndarray  # peak |qdd| [rad/s^2]
+    qdd_max: np.ndarray  # inf: no bound
+    jerk_peak: np.ndarray  # peak |d qdd / dt| [rad/s^3]
+    jerk_max: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -56,11 +61,13 @@ class Limit:
     used: Callable[[Measured, int], tuple[float, str]]
     header: str = ""  # the report's column; "" (with shown=False): not a column
     show: str = "g"  # the value's format: "pct2" (x 100, 2 decimals), "fixed2", "fixed0",
-    #                  "g" (with "/ bound" when there is one)
+    #                  "g" (with "/ bound" when there is one), "pct_of_bound" (% of the bound)
     bound_header: str = ""  # a column of its own for the bound ("": none)
     bound_show: str = "fixed0"  # its format ("pct1": x 100, 1 decimal)
     margin: bool = False  # the value is a distance to the bound (angle), not a peak under it
     shown: bool = True  # a column of the report's limit table
+    optional: bool = False  # a column only when some joint has a bound (bound_key in inputs)
+    bound_default: float | None = None  # the bound when inputs.joints does not give it
 
 
 def _rpm(w) -> float:
@@ -75,10 +82,26 @@ JOINT_LIMITS = (
                         f"{100 * m.tau_ratio[i]:.2f} % of tau_max "
                         f"(allowed {100 * m.allowed_ratio[i]:.1f} %)"),
           header="|τ|/τ_max [%]", show="pct2", bound_header="allowed [%]", bound_show="pct1"),
-    Limit("speed", "speed", "peak_speed_ratio", None, "q̇_max (100 %)",
+    Limit("speed", "speed", "peak_speed_ratio", "speed_margin",
+          "q̇_max times motion.speed_margin (100 % unless set)",
           "linear in the control points, Eqs. (29)-(33)",
-          lambda m, i: (m.speed_ratio[i], f"{100 * m.speed_ratio[i]:.2f} % of qd_max"),
-          header="|q̇|/q̇_max [%]", show="pct2"),
+          lambda m, i: (m.speed_ratio[i] / m.speed_allowed[i],
+                        f"{100 * m.speed_ratio[i]:.2f} % of qd_max"
+                        + ("" if m.speed_allowed[i] == 1 else
+                           f" (allowed {100 * m.speed_allowed[i]:.1f} %)")),
+          header="|q̇|/q̇_max [%]", show="pct2", bound_default=1.0),
+    Limit("acceleration", "acceleration", "peak_acceleration_rad_s2", "qdd_max_rad_s2",
+          "the robot's qdd_max_rad_s2 (robot file)",
+          "linear in the control points, exact at the knots",
+          lambda m, i: (m.qdd_peak[i] / m.qdd_max[i],
+                        f"{m.qdd_peak[i]:.3g} rad/s² (bound {m.qdd_max[i]:g} rad/s²)"),
+          header="|q̈|/q̈_max [%]", show="pct_of_bound", optional=True),
+    Limit("jerk", "jerk", "peak_jerk_rad_s3", "qddd_max_rad_s3",
+          "the robot's qddd_max_rad_s3 (robot file)",
+          "linear in the control points, exact per knot span",
+          lambda m, i: (m.jerk_peak[i] / m.jerk_max[i],
+                        f"{m.jerk_peak[i]:.4g} rad/s³ (bound {m.jerk_max[i]:g} rad/s³)"),
+          header="|jerk|/max [%]", show="pct_of_bound", optional=True),
     Limit("rate", "torque rate", "peak_torque_rate_Nm_s", "torque_rate_max_Nm_s",
           "motion.torque_rate_max_Nm_s", "windowed forward differences, hard",
           lambda m, i: (m.rate_Nm_s[i] / m.rate_max_Nm_s[i],

@@ -36,6 +36,8 @@ class Safeguards:
     avg_torque_max_Nm: np.ndarray | None = None
     avg_speed_max_rad_s: np.ndarray | None = None
     clearance_extra_m: float = 0.0  # added to the work cell's clearance inside the solve
+    # allowed fraction of q̇_max (a safety controller's speed limit below the robot's); None: 1
+    speed_margin: np.ndarray | None = None
 
     def scaled(self, tau=1.0, rate=1.0, avg_torque=1.0, avg_speed=1.0,
                clearance_extra_m: float = 0.0) -> "Safeguards":
@@ -47,7 +49,7 @@ class Safeguards:
                           mul(self.torque_rate_max_Nm_s, rate),
                           mul(self.avg_torque_max_Nm, avg_torque),
                           mul(self.avg_speed_max_rad_s, avg_speed),
-                          self.clearance_extra_m + clearance_extra_m)
+                          self.clearance_extra_m + clearance_extra_m, self.speed_margin)
 
 
 def _finite_or_none(v):
@@ -94,7 +96,15 @@ class _Base:
         self.avg_speed_limit = _finite_or_none(robot.speed_avg_max_rad_s
                                                if safeguards.avg_speed_max_rad_s is None
                                                else safeguards.avg_speed_max_rad_s)
-        self.A, self.b, self.c = motion.speed_constraint(robot.qd_max_rad_s)
+        qd_max = robot.qd_max_rad_s if safeguards.speed_margin is None else \
+            robot.qd_max_rad_s * np.asarray(safeguards.speed_margin, float)
+        self.A, self.b, self.c = motion.speed_constraint(qd_max)
+        # the robot's own acceleration and jerk limits: linear too, exact at the knots
+        rows = [motion.derivative_constraint(order, lim) for order, lim in
+                ((2, robot.qdd_max_rad_s2), (3, robot.qddd_max_rad_s3)) if np.isfinite(lim).any()]
+        if rows:
+            self.A, self.b, self.c = (np.concatenate([v] + [r[i] for r in rows])
+                                      for i, v in enumerate((self.A, self.b, self.c)))
         # peak windows: WINDOWS_PER_SPAN per knot span, whatever t_f and dt
         spans = motion.m - motion.k
         self.windows = _windows(load.t_s.size, peak_windows(spans, self.WINDOWS_PER_SPAN))

@@ -23,7 +23,7 @@ def _se3(R, p) -> "pin.SE3":
 def pinocchio_model(chain: ScrewChain) -> "pin.Model":
     """A Pinocchio model of the serial revolute ``chain`` (welded bodies already merged)."""
     model = pin.Model()
-    model.gravity = pin.Motion(np.array([0.0, 0.0, -chain.gravity_m_s2]), np.zeros(3))
+    model.gravity = pin.Motion(chain.gravity_base_m_s2, np.zeros(3))
     G = chain.G  # (N, 6, 6) spatial inertia in link frames, angular part first
     parent, r_prev = 0, np.zeros(3)
     for i in range(chain.dof):

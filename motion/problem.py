@@ -44,7 +44,8 @@ class Problem:
         comparison: the designs run it once on what they return)."""
         return dict(torque_margin=np.asarray(self.safeguards.torque_margin, float)
                     * np.ones(self.robot.dof),
-                    torque_rate_max_Nm_s=self.safeguards.torque_rate_max_Nm_s, drake=False)
+                    torque_rate_max_Nm_s=self.safeguards.torque_rate_max_Nm_s,
+                    speed_margin=self.safeguards.speed_margin, drake=False)
 
     def verify(self, motion: SplineMotion, x) -> Verification:
         """Every limit of motion ``x`` at 1 ms (:func:`motion.solver.verify`)."""

@@ -29,7 +29,8 @@ class InverseDynamics:
         self._Ad_sin = self.ad_S @ self.Ad_Minv
         self._Ad_cos = self.ad_S @ self.ad_S @ self.Ad_Minv
         self.G = chain.G
-        self.Vd0 = np.array([0, 0, 0, 0, 0, chain.gravity_m_s2], dtype=float)
+        # the base accelerates against gravity (angular part first)
+        self.Vd0 = np.concatenate([np.zeros(3), -chain.gravity_base_m_s2])
 
     def torques(self, q, qd, qdd) -> np.ndarray:
         """Joint torques (N, K) for joint angles, speeds, accelerations of shape (N, K)."""

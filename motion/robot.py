@@ -22,6 +22,16 @@ from .spatial import adjoint, inverse, spatial_inertia
 RPM_TO_RAD_S = 2.0 * np.pi / 60.0
 
 
+def rpy_matrix(rpy_rad) -> np.ndarray:
+    """URDF's roll-pitch-yaw: ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (fixed axes x, y, z)."""
+    r, p, y = (float(a) for a in rpy_rad)
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
 @dataclass(frozen=True)
 class Joint:
     """Limits and gearbox rating of one joint (Table 3), SI units.
@@ -45,6 +55,8 @@ class Joint:
     tau_momentary_Nm: float = np.inf
     tau_avg_max_Nm: float = np.inf
     speed_avg_max_rad_s: float = np.inf
+    qdd_max_rad_s2: float = np.inf  # the robot's own acceleration and jerk limits
+    qddd_max_rad_s3: float = np.inf
 
 
 @dataclass(frozen=True)
@@ -89,10 +101,19 @@ class ScrewChain:
     links: tuple[RigidBody, ...]
     fixed: tuple[FixedBody, ...] = ()
     gravity_m_s2: float = 9.81
+    # orientation of the base in the world (3 x 3, rows as tuples; None: upright on the floor)
+    mount_R: tuple | None = None
 
     @property
     def dof(self) -> int:
         return len(self.links)
+
+    @property
+    def gravity_base_m_s2(self) -> np.ndarray:
+        """Gravity in the base frame: ``R^T (0, 0, -g)`` for a base rotated by ``R`` in the
+        world (a wall or ceiling mount); ``(0, 0, -g)`` upright."""
+        g = np.array([0.0, 0.0, -self.gravity_m_s2])
+        return g if self.mount_R is None else np.asarray(self.mount_R, float).T @ g
 
     @property
     def G(self) -> np.ndarray:
@@ -150,3 +171,5 @@ class Robot:
     tau_momentary_Nm = _column("tau_momentary_Nm")
     tau_avg_max_Nm = _column("tau_avg_max_Nm")
     speed_avg_max_rad_s = _column("speed_avg_max_rad_s")
+    qdd_max_rad_s2 = _column("qdd_max_rad_s2")
+    qddd_max_rad_s3 = _column("qddd_max_rad_s3")

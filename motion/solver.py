@@ -98,6 +98,8 @@ class Verification:
     peak_speed_ratio: list[float]
     angle_margin_deg: list[float]
     peak_torque_rate_Nm_s: list[float]
+    peak_acceleration_rad_s2: list[float]
+    peak_jerk_rad_s3: list[float]
     avg_torque_Nm: list[float]  # equivalent torque, Eq. (8): the catalogues' "average torque"
     avg_speed_rad_s: list[float]  # Eq. (9)
     violations: list[str]
@@ -142,7 +144,7 @@ def averages(qd, tau, alpha, dt_s: float):
 
 
 def verify(robot: Robot, motion: SplineMotion, x, *, torque_margin, torque_rate_max_Nm_s=None,
-           dt_s: float = 1e-3, drake: bool = True) -> Verification:
+           speed_margin=None, dt_s: float = 1e-3, drake: bool = True) -> Verification:
     """Every limit of :data:`motion.limits.JOINT_LIMITS` at ``dt_s`` (torque cap times the
     margin, speed, torque rate, the gearbox's momentary maximum, average torque and speed,
     angle), and the clearance; a share of a bound above 1 + ``VIOLATION_TOLERANCE`` is a
@@ -158,12 +160,18 @@ def verify(robot: Robot, motion: SplineMotion, x, *, torque_margin, torque_rate_
     allowed_tau = np.asarray(torque_margin, float)
     rate_max = (np.full(robot.dof, np.inf) if torque_rate_max_Nm_s is None
                 else np.asarray(torque_rate_max_Nm_s, float))
+    qdd_peak = np.abs(s.qdd_rad_s2).max(axis=1)
+    # the cubic's jerk is constant per knot span: its value at the samples is exact
+    jerk_peak = np.abs(motion.control_points(x) @ motion.basis(s.t_s, 3).T).max(axis=1)
     violations, active = [], []
     finite = [np.all(np.isfinite(a), axis=1) for a in (s.q_rad, s.qd_rad_s, tau)]
     measured = Measured(tau_ratio, allowed_tau * np.ones(robot.dof), speed_ratio, rate, rate_max,
                         np.abs(tau).max(axis=1), robot.tau_momentary_Nm, teq,
                         robot.tau_avg_max_Nm, weq, robot.speed_avg_max_rad_s, margin,
-                        robot.q_max_rad - robot.q_min_rad)
+                        robot.q_max_rad - robot.q_min_rad,
+                        np.ones(robot.dof) if speed_margin is None
+                        else np.asarray(speed_margin, float) * np.ones(robot.dof),
+                        qdd_peak, robot.qdd_max_rad_s2, jerk_peak, robot.qddd_max_rad_s3)
     for i, j in enumerate(robot.joints):
         if not all(f[i] for f in finite):  # NaN compares False below: never let it pass
             violations.append(f"{j.name} motion or torque is not finite")
@@ -190,7 +198,8 @@ def verify(robot: Robot, motion: SplineMotion, x, *, torque_margin, torque_rate_
             active.append(f"clearance {c.pair}")
     drake_diff = _drake_diff(robot, s, tau) if drake else float("nan")
     return Verification(dt_s, af.tolist(), tau_ratio.tolist(), speed_ratio.tolist(),
-                        np.degrees(margin).tolist(), rate.tolist(), teq.tolist(), weq.tolist(),
+                        np.degrees(margin).tolist(), rate.tolist(), qdd_peak.tolist(),
+                        jerk_peak.tolist(), teq.tolist(), weq.tolist(),
                         violations, active, drake_diff, **clear)
 
 
@@ -259,7 +268,8 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     x = motion.initial_x() if x0 is None else np.asarray(x0, float)
     margin = np.asarray(safeguards.torque_margin, float) * np.ones(motion.n)
     rate = safeguards.torque_rate_max_Nm_s
-    check = dict(torque_margin=margin, torque_rate_max_Nm_s=rate, dt_s=check_dt_s, drake=False)
+    check = dict(torque_margin=margin, torque_rate_max_Nm_s=rate,
+                 speed_margin=safeguards.speed_margin, dt_s=check_dt_s, drake=False)
     if af_initial is None:
         af_initial = verify(robot, motion, motion.initial_x(), **check).af
     runs = []
@@ -270,7 +280,7 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     ones = np.ones(motion.n)
     af_ratio, tau_scale, rate_scale, avg_scale = ones, ones, ones, (ones, ones)
     base = Safeguards(margin, rate, robot.tau_avg_max_Nm, robot.speed_avg_max_rad_s,
-                      safeguards.clearance_extra_m)
+                      safeguards.clearance_extra_m, safeguards.speed_margin)
     clear_extra = 0.0
     for rounds in range(1, max_rounds + 1):
         guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra)

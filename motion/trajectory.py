@@ -137,6 +137,33 @@ class SplineMotion:
         c = np.asarray(qd_max_rad_s, float)[:, None] * span[None, :] / k
         return A, b.ravel(), c.ravel()
 
+    def derivative_constraint(self, order: int, limit):
+        """``c >= A x + b >= -c`` on the control points of the ``order``-th derivative, for
+        the joints whose ``limit`` is finite (A: rows of those joints only, all of x).
+
+        The derivative of a clamped B-spline of degree k is a B-spline of degree k - order on
+        the same knots; its control points are linear in the spline's. Bounding them bounds
+        the derivative everywhere (convex hull); for the cubic's acceleration (degree 1) and
+        jerk (degree 0) they *are* its values at the knots and per span, so the bound is exact.
+        """
+        n, m, nf = self.n, self.m, self.n_free
+        D = BSpline(self.knots, np.eye(m), self.k).derivative(order).c  # (m - order, m) rows
+        D = np.asarray(D)[: m - order]
+        # the fixed control points: two at q0, two at qf (rest at both ends)
+        lo, hi = D[:, :2].sum(axis=1), D[:, m - 2:].sum(axis=1)
+        Di = D[:, 2:m - 2]
+        limit = np.asarray(limit, float) * np.ones(n)
+        joints = np.flatnonzero(np.isfinite(limit))
+        A = np.zeros((joints.size * Di.shape[0], n * nf))
+        b = np.zeros(joints.size * Di.shape[0])
+        c = np.zeros_like(b)
+        for r, i in enumerate(joints):
+            rows = slice(r * Di.shape[0], (r + 1) * Di.shape[0])
+            A[rows, i * nf:(i + 1) * nf] = Di
+            b[rows] = lo * self.q0[i] + hi * self.qf[i]
+            c[rows] = limit[i]
+        return A, b, c
+
 
 def peak_windows(spans: int, per_span: int) -> int:
     """Windows of the peak constraints: ``per_span`` per knot span up to m = 10's count (7

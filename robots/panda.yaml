@@ -19,20 +19,32 @@ robot:
   rated_payload_kg: 3
   rated_payload_source: "Franka Emika, Panda datasheet: payload 3 kg"
   locked_joints: {panda_finger_joint1: 0.02, panda_finger_joint2: 0.02}   # m, fingers half open
+# Franka's own motion limits (the robot aborts a motion beyond its acceleration or jerk limit
+# and limits the torque rate), as libfranka 0.9.2, the last release for the Panda, states them
+# (it compares with them less kLimitEps = 1e-3); velocities are the URDF's (Franka's soft
+# limits, 2.175 / 2.61 rad/s).
 joints:
-  - {name: panda_joint1, gearbox: &large
+  - {name: panda_joint1, qdd_max_rad_s2: 15, qddd_max_rad_s3: 7500, tau_rate_max_Nm_s: 1000,
+     limits_source: &franka "libfranka 0.9.2 franka/rate_limiting.h (Panda): kMaxJointAcceleration, kMaxJointJerk, kMaxTorqueRate",
+     gearbox: &large
       {type: strain-wave gear 100:1 (assumed), rated_torque_Nm: 39, rated_speed_rpm: 20,
        alpha: 3, life_h: 7000, life_p: 0.10, weibull_beta: 1.5, peak_torque_Nm: 87,
        source: "ASSUMED: rated = 0.45 x URDF effort, CSF life; no Franka data published"}}
-  - {name: panda_joint2, gearbox: *large}
-  - {name: panda_joint3, gearbox: *large}
-  - {name: panda_joint4, gearbox: *large}
-  - {name: panda_joint5, gearbox: &small
+  - {name: panda_joint2, qdd_max_rad_s2: 7.5, qddd_max_rad_s3: 3750, tau_rate_max_Nm_s: 1000,
+     limits_source: *franka, gearbox: *large}
+  - {name: panda_joint3, qdd_max_rad_s2: 10, qddd_max_rad_s3: 5000, tau_rate_max_Nm_s: 1000,
+     limits_source: *franka, gearbox: *large}
+  - {name: panda_joint4, qdd_max_rad_s2: 12.5, qddd_max_rad_s3: 6250, tau_rate_max_Nm_s: 1000,
+     limits_source: *franka, gearbox: *large}
+  - {name: panda_joint5, qdd_max_rad_s2: 15, qddd_max_rad_s3: 7500, tau_rate_max_Nm_s: 1000,
+     limits_source: *franka, gearbox: &small
       {type: strain-wave gear 100:1 (assumed), rated_torque_Nm: 5.4, rated_speed_rpm: 20,
        alpha: 3, life_h: 7000, life_p: 0.10, weibull_beta: 1.5, peak_torque_Nm: 12,
        source: "ASSUMED: rated = 0.45 x URDF effort, CSF life; no Franka data published"}}
-  - {name: panda_joint6, gearbox: *small}
-  - {name: panda_joint7, gearbox: *small}
+  - {name: panda_joint6, qdd_max_rad_s2: 20, qddd_max_rad_s3: 10000, tau_rate_max_Nm_s: 1000,
+     limits_source: *franka, gearbox: *small}
+  - {name: panda_joint7, qdd_max_rad_s2: 20, qddd_max_rad_s3: 10000, tau_rate_max_Nm_s: 1000,
+     limits_source: *franka, gearbox: *small}
 assumptions:
   - item: Panda gearboxes
     value: strain-wave 100:1, rated torque 39 N m (joints 1-4) and 5.4 N m (joints 5-7)

@@ -2,7 +2,8 @@
 # Universal Robots UR10 (CB3), the URDF exactly as the example-robot-data package (PyPI) ships it,
 # found through its package:// URI (pip install example-robot-data; altplan/packages.py says
 # where it is looked for). Joint limits are read from the URDF's <limit> tags (angles +-360 deg,
-# elbow +-180 deg; 2.16 / 3.15 / 3.2 rad/s; 330 / 150 / 54 N m), so none is repeated here.
+# elbow +-180 deg; 330 / 150 / 54 N m) but the speeds, UR's published 120 / 180 deg/s (the URDF
+# says 2.16 / 3.15 / 3.2 rad/s).
 #
 # Gearboxes: UR publishes no gearbox data. ASSUMED Harmonic Drive CSF sizes whose repeated peak
 # torque matches the URDF's effort limits at 100:1 (size 32: 333 N m vs 330; size 25: 157 vs
@@ -22,24 +23,28 @@ robot:
   controller: universal_robots
   controller_period_s: 0.008   # CB3 controller, 125 Hz (e-Series: 0.002)
 joints:
-  - {name: shoulder_pan_joint, gearbox: &csf32
+  - {name: shoulder_pan_joint, qd_max_rpm: 20, limits_source: &ur "UR10 technical specifications (CB3): joint speed 120 deg/s base and
+       shoulder, 180 deg/s elbow and wrists;
+       UR publishes no joint acceleration or jerk limit (ur_moveit_config joint_limits.yaml:
+       the robot has none but its torques)",
+     gearbox: &csf32
       {type: strain-wave gear CSF-32-100 (assumed), rated_torque_Nm: 137, rated_speed_rpm: 20,
        alpha: 3, life_h: 7000, life_p: 0.10, weibull_beta: 1.5, peak_torque_Nm: 333,
        momentary_torque_Nm: 647, avg_torque_max_Nm: 216, avg_speed_max_rpm: 30,
        source: "Harmonic Drive CSF catalogue, size 32, ratio 100 (figures as recalled; verify)"}}
-  - {name: shoulder_lift_joint, gearbox: *csf32}
-  - {name: elbow_joint, gearbox:
+  - {name: shoulder_lift_joint, qd_max_rpm: 20, limits_source: *ur, gearbox: *csf32}
+  - {name: elbow_joint, qd_max_rpm: 30, limits_source: *ur, gearbox:
       {type: strain-wave gear CSF-25-100 (assumed), rated_torque_Nm: 67, rated_speed_rpm: 20,
        alpha: 3, life_h: 7000, life_p: 0.10, weibull_beta: 1.5, peak_torque_Nm: 157,
        momentary_torque_Nm: 284, avg_torque_max_Nm: 108, avg_speed_max_rpm: 35,
        source: "Harmonic Drive CSF catalogue, size 25, ratio 100 (figures as recalled; verify)"}}
-  - {name: wrist_1_joint, gearbox: &csf17
+  - {name: wrist_1_joint, qd_max_rpm: 30, limits_source: *ur, gearbox: &csf17
       {type: strain-wave gear CSF-17-100 (assumed), rated_torque_Nm: 31, rated_speed_rpm: 20,
        alpha: 3, life_h: 7000, life_p: 0.10, weibull_beta: 1.5, peak_torque_Nm: 54,
        momentary_torque_Nm: 86, avg_torque_max_Nm: 39, avg_speed_max_rpm: 35,
        source: "Harmonic Drive CSF catalogue, size 17, ratio 100 (figures as recalled; verify)"}}
-  - {name: wrist_2_joint, gearbox: *csf17}
-  - {name: wrist_3_joint, gearbox: *csf17}
+  - {name: wrist_2_joint, qd_max_rpm: 30, limits_source: *ur, gearbox: *csf17}
+  - {name: wrist_3_joint, qd_max_rpm: 30, limits_source: *ur, gearbox: *csf17}
 assumptions:
   - item: UR10 gearboxes
     value: Harmonic Drive CSF-32-100 (base, shoulder), CSF-25-100 (elbow), CSF-17-100 (wrists)

@@ -1,7 +1,8 @@
 # yaml-language-server: $schema=../docs/robot.schema.json
 # Universal Robots UR5 (CB3), URDF from the example-robot-data package (see the header of
 # ur5.urdf for source and licence). Joint limits are read from the URDF's <limit> tags
-# (angles +-360 deg, elbow +-180 deg; 3.15 / 3.2 rad/s; 150 / 28 N m), so none is repeated here.
+# (angles +-360 deg, elbow +-180 deg; 150 / 28 N m) but the speeds, UR's published 180 deg/s
+# (the URDF says 3.15 / 3.2 rad/s).
 #
 # Gearboxes: UR publishes no gearbox data (its joints use an in-house strain-wave gear, US
 # patent 11796045 B2). The figures below are ASSUMED to be those of the Harmonic Drive CSF
@@ -22,20 +23,23 @@ robot:
   controller: universal_robots
   controller_period_s: 0.008   # CB3 controller, 125 Hz (e-Series: 0.002)
 joints:
-  - {name: shoulder_pan_joint, gearbox: &csf25
+  - {name: shoulder_pan_joint, qd_max_rpm: 30, limits_source: &ur "UR5 technical specifications (CB3): joint speed 180 deg/s, all joints;
+       UR publishes no joint acceleration or jerk limit (ur_moveit_config joint_limits.yaml:
+       the robot has none but its torques)",
+     gearbox: &csf25
       {type: strain-wave gear CSF-25-100 (assumed), rated_torque_Nm: 67, rated_speed_rpm: 20,
        alpha: 3, life_h: 7000, life_p: 0.10, weibull_beta: 1.5, peak_torque_Nm: 157,
        momentary_torque_Nm: 284, avg_torque_max_Nm: 108, avg_speed_max_rpm: 35,
        source: "Harmonic Drive CSF catalogue, size 25, ratio 100 (figures as recalled; verify)"}}
-  - {name: shoulder_lift_joint, gearbox: *csf25}
-  - {name: elbow_joint, gearbox: *csf25}
-  - {name: wrist_1_joint, gearbox: &csf14
+  - {name: shoulder_lift_joint, qd_max_rpm: 30, limits_source: *ur, gearbox: *csf25}
+  - {name: elbow_joint, qd_max_rpm: 30, limits_source: *ur, gearbox: *csf25}
+  - {name: wrist_1_joint, qd_max_rpm: 30, limits_source: *ur, gearbox: &csf14
       {type: strain-wave gear CSF-14-100 (assumed), rated_torque_Nm: 7.8, rated_speed_rpm: 20,
        alpha: 3, life_h: 7000, life_p: 0.10, weibull_beta: 1.5, peak_torque_Nm: 28,
        momentary_torque_Nm: 54, avg_torque_max_Nm: 11, avg_speed_max_rpm: 35,
        source: "Harmonic Drive CSF catalogue, size 14, ratio 100 (figures as recalled; verify)"}}
-  - {name: wrist_2_joint, gearbox: *csf14}
-  - {name: wrist_3_joint, gearbox: *csf14}
+  - {name: wrist_2_joint, qd_max_rpm: 30, limits_source: *ur, gearbox: *csf14}
+  - {name: wrist_3_joint, qd_max_rpm: 30, limits_source: *ur, gearbox: *csf14}
 assumptions:
   - item: UR5 gearboxes
     value: Harmonic Drive CSF-25-100 (base, shoulder, elbow) and CSF-14-100 (wrists)

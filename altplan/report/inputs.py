@@ -72,6 +72,15 @@ def inputs_view(res: dict) -> dict:
         row(M("Torque margin (allowed |τ|/τ<sub>max</sub>)"), "–", "torque_margin"),
         row(M("Max. torque rate |dτ/dt|"), "N·m/s", "torque_rate_max_Nm_s", opt),
         limit(M("Max. speed q̇<sub>max</sub>"), "rpm", "qd_max_rpm"),
+        *([row(M("Speed margin (allowed |q̇|/q̇<sub>max</sub>)"), "–", "speed_margin")]
+          if any(jt.get("speed_margin", 1.0) != 1.0 for jt in joints) else []),
+        *([row(M("Robot's max. acceleration |q̈|"), "rad/s²", "qdd_max_rad_s2", opt),
+           row(M("Robot's max. jerk |q⃛|"), "rad/s³", "qddd_max_rad_s3", opt)]
+          if any(jt.get("qdd_max_rad_s2") or jt.get("qddd_max_rad_s3") for jt in joints)
+          else []),
+        *([{"label": "Source of the robot's own limits", "unit": "",
+            "values": [str(jt.get("limits_source") or DASH) for jt in joints]}]
+          if any(jt.get("limits_source") for jt in joints) else []),
         limit(M("Lower angle limit q<sub>min</sub>"), "deg", "q_min_deg"),
         limit(M("Upper angle limit q<sub>max</sub>"), "deg", "q_max_deg"),
         row(M("Start pose q(0)"), "deg", "start_deg"),

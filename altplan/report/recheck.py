@@ -34,7 +34,7 @@ def limit_peaks(tr: Trajectory, joints: list[dict]) -> dict[str, np.ndarray]:
     """The re-check's own computation, from a trajectory CSV, of each limit's value as
     results.json gives it (keys of motion.limits.JOINT_LIMITS; a limit without one here is not
     re-checked): peak ratios, angle margin, torque rate by central differences, and the
-    averages of Eqs. (8)-(9) by the trapezoidal rule."""
+    averages of Eqs. (8)-(9) by the trapezoidal rule, acceleration and jerk from the CSV's q̈."""
     qdeg = np.rad2deg(tr.q)
     qmin = np.array([float(j["q_min_deg"]) for j in joints])[:, None]
     qmax = np.array([float(j["q_max_deg"]) for j in joints])[:, None]
@@ -55,6 +55,9 @@ def limit_peaks(tr: Trajectory, joints: list[dict]) -> dict[str, np.ndarray]:
         / np.array([float(j["qd_max_rpm"]) for j in joints]),
         "angle": np.min(np.minimum(qdeg - qmin, qmax - qdeg), axis=1),
         "rate": np.max(np.abs(np.gradient(tr.tau, tr.t, axis=1)), axis=1),
+        "acceleration": np.max(np.abs(tr.qdd), axis=1),
+        # the cubic's jerk is constant per knot span: a central difference inside a span is it
+        "jerk": np.max(np.abs(np.gradient(tr.qdd, tr.t, axis=1)), axis=1),
         "avg_torque": teq,
         "avg_speed": S1 / (tr.t[-1] - tr.t[0]) * RPM_PER_RAD_S,
     }
@@ -64,7 +67,8 @@ def limit_peaks(tr: Trajectory, joints: list[dict]) -> dict[str, np.ndarray]:
 # (kind, tolerance, column unit); "abs" in the value's own unit (ratios in percentage points),
 # "rel" relative to results.json's value.
 _DIFF = {"torque": ("abs", 0.005, "pp"), "speed": ("abs", 0.005, "pp"),
-         "rate": ("rel", 0.05, "%"), "avg_torque": ("rel", 0.01, "%"),
+         "rate": ("rel", 0.05, "%"), "acceleration": ("rel", 0.01, "%"),
+         "jerk": ("rel", 0.01, "%"), "avg_torque": ("rel", 0.01, "%"),
          "avg_speed": ("rel", 0.01, "%"), "angle": ("abs", 0.1, "deg")}
 
 

@@ -118,7 +118,8 @@ _NOTE = {"viol": "VIOLATED: ", "active": "active: "}
 
 
 _SHOW = {"pct2": lambda v: fmt_fixed(100 * v, 2), "pct1": lambda v: fmt_fixed(100 * v, 1),
-         "fixed2": lambda v: fmt_fixed(v, 2), "fixed0": lambda v: fmt_fixed(v, 0), "g": fmt_g}
+         "fixed2": lambda v: fmt_fixed(v, 2), "fixed0": lambda v: fmt_fixed(v, 0), "g": fmt_g,
+         "pct_of_bound": fmt_g}  # without a bound: the value itself
 
 
 def _limit_cell(lim, c: dict, jt: dict, j: int) -> tuple[str, float | None]:
@@ -133,26 +134,43 @@ def _limit_cell(lim, c: dict, jt: dict, j: int) -> tuple[str, float | None]:
         return text, 1.0 - v / (float(jt["q_max_deg"]) - float(jt["q_min_deg"]))
     if lim.bound_key is None:  # a ratio to 100 %
         return text, v
-    bound = jt.get(lim.bound_key)
+    bound = jt.get(lim.bound_key, lim.bound_default)
     if bound is None:
         return text, None
     if lim.show == "g" and not lim.bound_header:  # the bound in the cell itself
         text = f"{text} / {fmt_g(bound)}"
+    if lim.show == "pct_of_bound":  # the share of the bound, its value in Table 2.1
+        text = fmt_fixed(100 * v / float(bound), 2)
     return text, v / float(bound)
 
 
-def limit_columns() -> list[dict]:
+LIMIT_COLUMNS_WIDTH = 74  # % of the page for the limit columns of Table 7.1
+
+
+def shown_limits(joints: list[dict]) -> list:
+    """The limits of the limit table: every shown one, an optional one (the robot's own
+    acceleration and jerk) only when some joint has its bound."""
+    return [lim for lim in JOINT_LIMITS if lim.shown and (
+        not lim.optional or any(jt.get(lim.bound_key) is not None for jt in joints))]
+
+
+def limit_columns(joints: list[dict]) -> list[dict]:
     """The limit table's columns: each shown limit, and its bound where it has a column; widths
     in % of the page (a "value / bound" cell is the widest)."""
     cols = []
-    for lim in JOINT_LIMITS:
-        if lim.shown:
-            wide = lim.show == "g" and not lim.bound_header
-            cols.append({"key": lim.key, "header": lim.header, "cell": True,
-                         "width": 12 if wide else 9})
-            if lim.bound_header:
-                cols.append({"key": lim.key, "header": lim.bound_header, "cell": False,
-                             "width": 7})
+    for lim in shown_limits(joints):
+        wide = lim.show == "g" and not lim.bound_header
+        cols.append({"key": lim.key, "header": lim.header, "cell": True,
+                     "width": 12 if wide else 8 if lim.optional else 9})
+        if lim.bound_header:
+            cols.append({"key": lim.key, "header": lim.bound_header, "cell": False,
+                         "width": 7})
+    # the joint (11 %) and result (15 %) columns keep their room: the optional columns (the
+    # robot's acceleration and jerk) narrow the others instead of pushing the table off the page
+    total = sum(c["width"] for c in cols)
+    if total > LIMIT_COLUMNS_WIDTH:
+        for c in cols:
+            c["width"] = round(c["width"] * LIMIT_COLUMNS_WIDTH / total, 1)
     return cols
 
 
@@ -160,9 +178,7 @@ def _limit_rows(c: dict, joints: list[dict]) -> list[dict]:
     rows = []
     for j, jt in enumerate(joints):
         cells, bounds, notes = {}, {}, []
-        for lim in JOINT_LIMITS:
-            if not lim.shown:
-                continue
+        for lim in shown_limits(joints):
             text, used = _limit_cell(lim, c, jt, j)
             st = "" if used is None else limit_state(used)
             cells[lim.key] = {"text": text, "state": st}
@@ -384,7 +400,7 @@ def build_view(res: dict, outdir: Path) -> dict:
         "inputs": inputs_view(res), "dof": dof, "joint_names": [str(j["name"]) for j in joints],
         "af_blocks": blocks, "cases": views, "status_rows": status_rows(cases, fmt_g, fmt_pct, fmt_hours),
         "figures": figures, "recheck": recheck,
-        "limit_columns": limit_columns(),
+        "limit_columns": limit_columns(joints),
         "limits": [{"case": views[i], "rows": _limit_rows(c, joints), "clearance": clearance_row(c)}
                    for i, c in enumerate(cases)],
         "statistics": statistics_view(res),
