@@ -4,6 +4,11 @@ A worker on another machine has none of the study's files: the task carries thei
 study, its robot file, the URDF, the SRDF, the collision meshes), with their layout relative
 to a common folder so that every relative path in them still resolves. A worker writes them
 once per bundle into a temporary folder and loads the study from there.
+
+``package://`` URIs (a vendor URDF as example-robot-data ships it) resolve on the worker too,
+which may not have the package installed: the bundle carries each package's ``package.xml``
+with the files used from it, and its copy of the study maps every such package to its
+bundled folder (``robot.package_dirs``, looked in first).
 """
 
 from __future__ import annotations
@@ -14,6 +19,10 @@ import re
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import yaml
+
+from . import packages
 
 
 @dataclass(frozen=True)
@@ -29,23 +38,65 @@ def input_files(study, study_path) -> dict[str, list[Path]]:
     o = study.origin
     meshes = []
     if o.urdf_path is not None:
+        dirs = packages.dirs_of(study.robot, o.study_path.parent)
         for name in re.findall(r'<mesh[^>]*filename="([^"]+)"', o.urdf_text or ""):
-            p = Path(name)
-            meshes.append(p if p.is_absolute() else o.urdf_path.parent / p)
+            try:
+                meshes.append(packages.resolve(name, o.urdf_path.parent, "mesh", dirs))
+            except packages.PackageError:  # the study loader has said so where it matters
+                continue
     roles = {"study": [Path(study_path)], "robot file": [o.robot_path], "URDF": [o.urdf_path],
              "SRDF": [o.srdf_path], "meshes": meshes}
     return {k: sorted({Path(p).resolve() for p in v if p is not None and Path(p).is_file()})
             for k, v in roles.items()}
 
 
+def used_packages(paths) -> dict[str, Path]:
+    """``{NAME: folder}`` of the ROS packages that ``paths`` lie in (every folder above each
+    with a ``package.xml`` naming it: a package may hold others)."""
+    out = {}
+    for p in paths:
+        for folder in Path(p).parents:
+            name = packages.package_name(folder)
+            if name is not None:  # its manifest's name, and its folder's (share/NAME lookups:
+                out.setdefault(name, folder)  # example-robot-data's manifest says
+                out.setdefault(folder.name, folder)  # example_robot_descriptions)
+    return out
+
+
+def _mapped(study_bytes: bytes, study_rel: Path, found: dict[str, Path], root: Path) -> bytes:
+    """The study with ``robot.package_dirs`` naming each package's bundled folder, relative
+    to the study (added to a study whose robot has its own file or is inline), and an absolute
+    ``robot.file`` made relative (the worker's copy is in the bundle)."""
+    data = yaml.safe_load(study_bytes)
+    robot = data.get("robot") if isinstance(data, dict) else None
+    if not isinstance(robot, dict):
+        return study_bytes
+    here = (root / study_rel).parent
+    absolute = isinstance(robot.get("file"), str) and Path(robot["file"]).is_absolute()
+    if not (found or absolute):
+        return study_bytes
+    if absolute:
+        robot["file"] = os.path.relpath(robot["file"], here)
+    if found:
+        dirs = {str(k): str(v) for k, v in (robot.get("package_dirs") or {}).items()}
+        # the bundle keeps the files' layout under root: relative paths hold in it too
+        dirs.update({name: os.path.relpath(folder, here) for name, folder in found.items()})
+        robot["package_dirs"] = dirs
+    return yaml.safe_dump(data, sort_keys=False).encode()
+
+
 def bundle_of(study, study_path, study_bytes: bytes | None = None) -> Bundle:
     """The study's files; ``study_bytes`` replaces the study file's content (a payload
     design's candidate study, whose relative paths are the study's)."""
-    paths = sorted({p for v in input_files(study, study_path).values() for p in v})
+    paths = {p for v in input_files(study, study_path).values() for p in v}
+    found = used_packages(p for p in paths if p != Path(study_path).resolve())
+    paths = sorted(paths | {folder / "package.xml" for folder in found.values()})
     root = Path(os.path.commonpath([str(p.parent) for p in paths]))
     files = {str(p.relative_to(root)): p.read_bytes() for p in paths}
+    study_rel = Path(study_path).resolve().relative_to(root)
     if study_bytes is not None:
-        files[str(Path(study_path).resolve().relative_to(root))] = study_bytes
+        files[str(study_rel)] = study_bytes
+    files[str(study_rel)] = _mapped(files[str(study_rel)], study_rel, found, root)
     h = hashlib.sha256()
     for k in sorted(files):
         h.update(k.encode() + b"\0" + files[k])

@@ -26,7 +26,7 @@ class PackageError(ValueError):
 
 
 @lru_cache(maxsize=256)
-def _package_name(folder: Path) -> str | None:
+def package_name(folder: Path) -> str | None:
     manifest = folder / "package.xml"
     if not manifest.is_file():
         return None
@@ -39,13 +39,13 @@ def _package_name(folder: Path) -> str | None:
 
 def _candidates(name: str, base: Path):
     for folder in [base, *base.parents]:
-        if _package_name(folder) == name:
+        if package_name(folder) == name:
             yield folder
     for entry in filter(None, os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep)):
         root = Path(entry)
         yield root / name
         if root.is_dir():
-            yield from (sub for sub in sorted(root.iterdir()) if _package_name(sub) == name)
+            yield from (sub for sub in sorted(root.iterdir()) if package_name(sub) == name)
     for entry in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)):
         yield Path(entry) / "share" / name
     for sp in [*site.getsitepackages(), site.getusersitepackages(), *sys.path]:

@@ -122,3 +122,28 @@ def test_ur_robot_files_carry_the_published_joint_speeds():
         study = load_study(ROOT / "studies" / f"{name}.yaml")
         assert [j.qd_max_rpm for j in study.joints] == rpm
         assert all("technical specifications" in j.limits_source for j in study.joints)
+
+
+@pytest.mark.slow  # the shipped Panda run (both objectives at 2 and 4 s), shared with others
+def test_every_found_panda_motion_keeps_frankas_limits_at_1ms(shipped_run):
+    """From the 1 ms CSVs: |q̈| and the jerk (differences of q̈) of every found motion within
+    libfranka's limits, |dτ/dt| within 1000 N m/s, and q̇ within the URDF's."""
+    import json
+
+    from altplan.report.load import load_trajectory
+
+    out = shipped_run("panda_payload.yaml")
+    doc = json.loads((out / "results.json").read_text())
+    joints = doc["inputs"]["joints"]
+    qdd_max = np.array([j["qdd_max_rad_s2"] for j in joints])
+    jerk_max = np.array([j["qddd_max_rad_s3"] for j in joints])
+    rate_max = np.array([j["torque_rate_max_Nm_s"] for j in joints])
+    found = [c for c in doc["cases"] if c["equal_life"] == "found"]
+    assert len(found) == len(doc["cases"]) == 4
+    for c in found:
+        tr = load_trajectory(out / c["trajectory_csv"], [j["name"] for j in joints])
+        assert np.all(np.abs(tr.qdd).max(axis=1) <= qdd_max * (1 + TOL))
+        jerk = np.abs(np.diff(tr.qdd, axis=1) / np.diff(tr.t)).max(axis=1)
+        assert np.all(jerk <= jerk_max * (1 + TOL)), jerk / jerk_max
+        rate = np.abs(np.diff(tr.tau, axis=1) / np.diff(tr.t)).max(axis=1)
+        assert np.all(rate <= rate_max * (1 + TOL)), rate / rate_max

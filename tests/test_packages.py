@@ -84,3 +84,32 @@ def test_a_package_dir_that_is_no_folder_is_one_line(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert "robot.package_dirs.my-robots:" in r.stderr and "is not a folder" in r.stderr
+
+
+def test_a_bundle_carries_its_packages_to_a_worker_without_them(tmp_path, monkeypatch):
+    """A Dask worker on a machine without example-robot-data: the bundle holds the URDF, its
+    package:// meshes and the package.xml, and its study maps the package to them."""
+    from altplan.bundle import bundle_of, materialise
+
+    path = _study(tmp_path, ROOT / "robots" / "ur10.yaml")
+    study = load_study(path)
+    b = bundle_of(study, path)
+    assert any(k.endswith("example-robot-data/package.xml") for k in b.files)
+    assert sum(k.endswith(".stl") for k in b.files) >= 7, sorted(b.files)
+    copy = materialise(b)
+    monkeypatch.setattr(packages, "package_dir", lambda name, base: None)  # nothing installed
+    moved = load_study(copy)
+    root = copy.parents[len(Path(b.study).parts) - 1]
+    assert root in moved.origin.urdf_path.parents
+    assert moved.origin.urdf_text == study.origin.urdf_text
+    meshes = build_robot(moved).geometry
+    assert meshes is not None
+    # without the mapping the same worker cannot find the package: the test can fail
+    bare = copy.with_name("bare.yaml")
+    data = yaml.safe_load(copy.read_text())
+    data["robot"].pop("package_dirs")
+    bare.write_text(yaml.safe_dump(data))
+    import pytest
+    from altplan.studyfile import StudyError
+    with pytest.raises(StudyError, match="not found"):
+        load_study(bare)
