@@ -113,3 +113,28 @@ def test_a_bundle_carries_its_packages_to_a_worker_without_them(tmp_path, monkey
     from altplan.studyfile import StudyError
     with pytest.raises(StudyError, match="not found"):
         load_study(bare)
+
+
+def test_the_installed_ur5_loads_unchanged_and_equals_the_shipped_copy(tmp_path):
+    """robots/ur5.yaml with its URDF taken from the installed package as it ships
+    (package:// URI, package:// meshes): the same robot as the copy in robots/."""
+    import numpy as np
+
+    from motion.pin_dynamics import PinocchioDynamics
+
+    rf = yaml.safe_load((ROOT / "robots/ur5.yaml").read_text())
+    rf["robot"]["urdf"] = "package://example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+    rf["robot"]["srdf"] = str(ROOT / "robots" / "ur5.srdf")
+    (tmp_path / "ur5.yaml").write_text(yaml.safe_dump(rf))
+    shipped = build_robot(load_study(_study(tmp_path, ROOT / "robots/ur5.yaml")))
+    mine = tmp_path / "pkg"
+    mine.mkdir()
+    study = load_study(_study(mine, tmp_path / "ur5.yaml"))
+    assert "example-robot-data" in str(study.origin.urdf_path)
+    installed = build_robot(study)
+    assert installed.geometry is not None  # the package's meshes, through package://
+    rng = np.random.default_rng(2)
+    q, qd, qdd = (rng.uniform(-2, 2, (6, 20)) for _ in range(3))
+    a = PinocchioDynamics(shipped.chain).torques(q, qd, qdd)
+    b = PinocchioDynamics(installed.chain).torques(q, qd, qdd)
+    assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max()
