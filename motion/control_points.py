@@ -30,7 +30,7 @@ from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .solver import MAXITER, drake_checked
 from .testmode import (Design, Route, _found, _level, _with_totals, add_ranges, design,
-                       improve_from, range_starts)
+                       equalize_as_shortest, improve_from, range_starts)
 from .trajectory import SplineMotion
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
@@ -100,7 +100,8 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 tried.append(Trial(m, {"shortest": "no higher common level"}, None, wall))
                 break
         else:  # the quick route set: a stall is answered by more m, not more starts
-            d = design(p, mo, objectives, ranges=False, seed=seed, quick=True, maxiter=cap)
+            d = design(p, mo, objectives, ranges=False, seed=seed, quick=True, maxiter=cap,
+                       fallback=False)
             if best is not None:  # also from the previous m's modes: the same curves here
                 improve_from(p, mo, d, _carried(best, best_motion, mo), cap)
                 _equalize_from(p, mo, d, best, best_motion, cap)
@@ -122,6 +123,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                    lazy=True)
         if not _all_found(best):
             _together(p, best_motion, best)
+    equalize_as_shortest(best)  # after every m and route: a shortest mode is still searched
     best.m, best.m_tried = best_motion.m, tried
     # "initial" is the uniform motion of the m kept, as its CSV (altplan.tasks) shows: a mode
     # carried up from a lower m still bears that m's (the UR10 + 10 kg report's re-check

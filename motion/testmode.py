@@ -213,11 +213,13 @@ def seeded(robot: Robot, motion: SplineMotion, start: int) -> SplineMotion:
 
 
 def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None = None,
-           seed: int = 0, quick: bool = False, maxiter: int = MAXITER) -> Design:
+           seed: int = 0, quick: bool = False, maxiter: int = MAXITER,
+           fallback: bool = True) -> Design:
     """Test modes of one cycle time for the requested objectives (shortest needs equalize).
     Each joint's reachable AF range is computed when ``ranges`` is True, or when it is None and
     ``shortest`` is asked for; False skips it (a design search adds them later, where they
-    matter: :func:`add_ranges`)."""
+    matter: :func:`add_ranges`). ``fallback``: :func:`equalize_as_shortest` at the end (an
+    auto-m design applies it after its last m instead)."""
     af_initial = p.verify(motion, motion.initial_x()).af  # once per cycle time
     eq, eq_routes = design_equalize(p, motion, af_initial, seed, quick, maxiter)
     out = Design({})
@@ -239,12 +241,32 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
         reached = next((r.name for r in eq_routes if r.equal and r.feasible), None)
         out.chosen["equalize"] = (f"kept the route from the {reached}" if _found(eq) and reached
                                   else "no route reached equal life; shown: the last attempt")
+    if fallback:
+        equalize_as_shortest(out)
     out.cases = {name: drake_checked(p.robot, motion, c) for name, c in out.cases.items()}
     if out.ranges is not None:
         for c in out.cases.values():
             if c.feasible:
                 out.ranges.add(c.x, c.verification.af)
     return out
+
+
+def equalize_as_shortest(d: Design) -> bool:
+    """When no ``shortest`` route reached equal life but ``equalize`` did, the equalize test
+    mode is the shortest equal-life test found: kept as the shortest mode, and said so (its
+    routes and their work stay on record). Measured before this rule (robustness seeds 2-4):
+    of the objective cases not found, about a third were a shortest one whose equalize mode
+    was found. Returns whether it applied."""
+    sh, eq = d.cases.get("shortest"), d.cases.get("equalize")
+    if sh is None or eq is None or _found(sh) or not _found(eq):
+        return False
+    note = "; no shortest route reached equal life: the equalize test mode is the shortest found"
+    d.cases["shortest"] = replace(_with_totals(eq, [sh], note), objective="shortest",
+                                  alternatives=list(sh.alternatives))
+    d.routes.setdefault("shortest", []).append(Route.of("the equalize test mode, as it is", eq))
+    d.chosen["shortest"] = ("no shortest route reached equal life; kept the equalize test mode "
+                            "(an equal-life motion within every limit) as the shortest found")
+    return True
 
 
 def improve_from(p: Problem, motion: SplineMotion, d: Design,

@@ -128,3 +128,36 @@ def test_auto_m_case_not_found_is_searched_together_and_says_so(tmp_path):
         assert together["starts"] >= 1 and together["ratio"] > APART  # impossible by the ranges
         (lo0, _), (_, hi1) = c["af_reachable"]
         assert hi1 < lo0  # disjoint even with the band's motions added
+
+
+def test_an_equalize_mode_found_stands_for_a_shortest_mode_not_found():
+    """motion.testmode.equalize_as_shortest: only when shortest failed and equalize did not;
+    the shortest case then is the equalize motion, named so, with shortest's routes kept."""
+    from dataclasses import replace
+
+    from altplan.study import build_robot, load_study, poses_rad
+    from altplan.plan import zero_failure_hours
+    from motion.objective import Safeguards
+    from motion.problem import Problem
+    from motion.testmode import Design, _found, design, equalize_as_shortest
+    from motion.trajectory import SplineMotion
+
+    study = load_study(ROOT / "tests" / "studies" / "planar2.yaml")
+    q0, qf = poses_rad(study)
+    p = Problem(build_robot(study), zero_failure_hours(study), Safeguards(np.ones(2)), 0.01)
+    d = design(p, SplineMotion(q0, qf, 1.0, 10, 3), ["equalize", "shortest"], ranges=False)
+    eq, sh = d.cases["equalize"], d.cases["shortest"]
+    assert _found(eq) and _found(sh)
+    assert not equalize_as_shortest(d)  # both found: nothing to do
+    failed = replace(sh, solve=replace(sh.solve, converged=False, message="Iteration limit"))
+    d2 = Design({"equalize": eq, "shortest": failed}, {"shortest": []}, {})
+    assert equalize_as_shortest(d2)
+    kept = d2.cases["shortest"]
+    assert _found(kept) and kept.objective == "shortest"
+    np.testing.assert_array_equal(kept.x, eq.x)
+    assert "no shortest route reached equal life" in kept.solve.message
+    assert kept.solve.iterations == failed.solve.iterations  # the shortest routes' work
+    assert d2.routes["shortest"][-1].name == "the equalize test mode, as it is"
+    d3 = Design({"equalize": replace(eq, solve=replace(eq.solve, converged=False)),
+                 "shortest": failed}, {}, {})
+    assert not equalize_as_shortest(d3)  # neither found: stays not found
