@@ -65,23 +65,24 @@ def used_packages(paths) -> dict[str, Path]:
 
 def _mapped(study_bytes: bytes, study_rel: Path, found: dict[str, Path], root: Path) -> bytes:
     """The study with ``robot.package_dirs`` naming each package's bundled folder, relative
-    to the study (added to a study whose robot has its own file or is inline), and an absolute
-    ``robot.file`` made relative (the worker's copy is in the bundle)."""
+    to the study (``found`` holds every mapping the robot had too: the study's replaces the
+    robot file's), and its absolute paths (``robot.file``, ``urdf``, ``srdf``) made relative:
+    the worker's copies are in the bundle."""
     data = yaml.safe_load(study_bytes)
     robot = data.get("robot") if isinstance(data, dict) else None
     if not isinstance(robot, dict):
         return study_bytes
     here = (root / study_rel).parent
-    absolute = isinstance(robot.get("file"), str) and Path(robot["file"]).is_absolute()
+    absolute = [k for k in ("file", "urdf", "srdf") if isinstance(robot.get(k), str)
+                and not robot[k].startswith(packages.PREFIX) and Path(robot[k]).is_absolute()]
     if not (found or absolute):
         return study_bytes
-    if absolute:
-        robot["file"] = os.path.relpath(robot["file"], here)
+    for k in absolute:  # resolved, as the bundle's layout is (a symlinked folder otherwise)
+        robot[k] = os.path.relpath(Path(robot[k]).resolve(), here)
     if found:
-        dirs = {str(k): str(v) for k, v in (robot.get("package_dirs") or {}).items()}
         # the bundle keeps the files' layout under root: relative paths hold in it too
-        dirs.update({name: os.path.relpath(folder, here) for name, folder in found.items()})
-        robot["package_dirs"] = dirs
+        robot["package_dirs"] = {name: os.path.relpath(folder, here)
+                                 for name, folder in found.items()}
     return yaml.safe_dump(data, sort_keys=False).encode()
 
 
@@ -89,8 +90,13 @@ def bundle_of(study, study_path, study_bytes: bytes | None = None) -> Bundle:
     """The study's files; ``study_bytes`` replaces the study file's content (a payload
     design's candidate study, whose relative paths are the study's)."""
     paths = {p for v in input_files(study, study_path).values() for p in v}
-    found = used_packages(p for p in paths if p != Path(study_path).resolve())
-    paths = sorted(paths | {folder / "package.xml" for folder in found.values()})
+    o, found = study.origin, {}
+    if o.urdf_path is not None:  # only a URDF robot has package_dirs
+        found = used_packages(p for p in paths if p != Path(study_path).resolve())
+        # the robot's own mappings win: they carry the names its URIs use
+        found.update(packages.dirs_of(study.robot, o.study_path.parent))
+    paths = sorted(paths | {folder / "package.xml" for folder in found.values()
+                            if (folder / "package.xml").is_file()})
     root = Path(os.path.commonpath([str(p.parent) for p in paths]))
     files = {str(p.relative_to(root)): p.read_bytes() for p in paths}
     study_rel = Path(study_path).resolve().relative_to(root)

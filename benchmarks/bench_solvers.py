@@ -66,8 +66,7 @@ def _table(args) -> None:
         motion = SplineMotion(q0, qf, args.t_f, study.motion.control_points)
         T_n, guards, dt = zero_failure_hours(study), safeguards(study), study.motion.dt_s
         load = LoadModel(robot, motion, dt)
-        check = dict(torque_margin=guards.torque_margin,
-                     torque_rate_max_Nm_s=guards.torque_rate_max_Nm_s, drake=False)
+        check = Problem(robot, T_n, guards, dt).check()
         x_eq = solve(Equalize(load, T_n, guards), motion.initial_x()).x
         j = reachable(Problem(robot, T_n, guards, dt), motion, [motion.initial_x()],
                       perturbed=0).level_bound(T_n)[1]

@@ -242,7 +242,7 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
         out.chosen["equalize"] = (f"kept the route from the {reached}" if _found(eq) and reached
                                   else "no route reached equal life; shown: the last attempt")
     if fallback:
-        equalize_as_shortest(out)
+        equalize_as_shortest(out, eq)
     out.cases = {name: drake_checked(p.robot, motion, c) for name, c in out.cases.items()}
     if out.ranges is not None:
         for c in out.cases.values():
@@ -251,13 +251,14 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
     return out
 
 
-def equalize_as_shortest(d: Design) -> bool:
+def equalize_as_shortest(d: Design, eq: CaseResult | None = None) -> bool:
     """When no ``shortest`` route reached equal life but ``equalize`` did, the equalize test
     mode is the shortest equal-life test found: kept as the shortest mode, and said so (its
     routes and their work stay on record). Measured before this rule (robustness seeds 2-4):
     of the objective cases not found, about a third were a shortest one whose equalize mode
-    was found. Returns whether it applied."""
-    sh, eq = d.cases.get("shortest"), d.cases.get("equalize")
+    was found. ``eq``: the equalize mode when the study did not ask for it (a shortest-only
+    study's design still solves it). Returns whether it applied."""
+    sh, eq = d.cases.get("shortest"), d.cases.get("equalize", eq)
     if sh is None or eq is None or _found(sh) or not _found(eq):
         return False
     note = "; no shortest route reached equal life: the equalize test mode is the shortest found"
@@ -287,8 +288,14 @@ def improve_from(p: Problem, motion: SplineMotion, d: Design,
 
 
 def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
-    """The motions the ranges of a design start from: the start motion and its test modes."""
-    return [motion.initial_x()] + [c.x for c in d.cases.values() if c.feasible]
+    """The motions the ranges of a design start from: the start motion and its test modes,
+    each once (a shortest case may be the equalize mode: :func:`equalize_as_shortest`)."""
+    out, seen = [], set()
+    for x in [motion.initial_x()] + [c.x for c in d.cases.values() if c.feasible]:
+        if x.tobytes() not in seen:
+            seen.add(x.tobytes())
+            out.append(x)
+    return out
 
 
 def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,

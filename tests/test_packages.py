@@ -138,3 +138,32 @@ def test_the_installed_ur5_loads_unchanged_and_equals_the_shipped_copy(tmp_path)
     a = PinocchioDynamics(shipped.chain).torques(q, qd, qdd)
     b = PinocchioDynamics(installed.chain).torques(q, qd, qdd)
     assert np.abs(a - b).max() <= 1e-9 * np.abs(a).max()
+
+
+def test_a_bundle_keeps_the_robot_files_own_package_names(tmp_path, monkeypatch):
+    """A URDF whose URIs name a package the robot file maps (package_dirs: my-robots) loads
+    from its bundle on a worker without the package (the review's case: the bundle's study
+    mapping had replaced the robot file's)."""
+    from altplan.bundle import bundle_of, materialise
+
+    f, _ = _renamed_ur10(tmp_path, lambda s: os.path.relpath(s, tmp_path))
+    copy = materialise(bundle_of(load_study(f), f))
+    monkeypatch.setattr(packages, "package_dir", lambda name, base: None)
+    assert build_robot(load_study(copy)).geometry is not None
+
+
+def test_a_screw_table_study_under_a_ros_package_bundles_unchanged(tmp_path):
+    """No package_dirs for a robot that cannot take them (a screw table), even when a
+    package.xml lies above its files."""
+    import shutil
+
+    from altplan.bundle import bundle_of, materialise
+
+    (tmp_path / "package.xml").write_text("<package><name>lab</name></package>")
+    for name in ("studies/yoo2020.yaml", "robots/yoo2020_f1.yaml"):
+        (tmp_path / name).parent.mkdir(exist_ok=True)
+        shutil.copy(ROOT / name, tmp_path / name)
+    study = tmp_path / "studies" / "yoo2020.yaml"
+    b = bundle_of(load_study(study), study)
+    assert b.files[b.study] == study.read_bytes()
+    assert load_study(materialise(b)).robot.name

@@ -135,8 +135,8 @@ def _limit_cell(lim, c: dict, jt: dict, j: int) -> tuple[str, float | None]:
     if lim.bound_key is None:  # a ratio to 100 %
         return text, v
     bound = jt.get(lim.bound_key, lim.bound_default)
-    if bound is None:
-        return text, None
+    if bound is None:  # a share of no bound: nothing to show in a "[%]" column
+        return (DASH if lim.show == "pct_of_bound" else text), None
     if lim.show == "g" and not lim.bound_header:  # the bound in the cell itself
         text = f"{text} / {fmt_g(bound)}"
     if lim.show == "pct_of_bound":  # the share of the bound, its value in Table 2.1
