@@ -203,7 +203,9 @@ def test_found_motions_keep_the_clearance(study, shipped_run):
 def test_the_keep_out_box_is_avoided(shipped_run):
     """The fixture of ur5_keepout.yaml stands across the path from the start to the end pose:
     the uniform motion and ur5_payload's motions (no box) cross it, the keep-out study's
-    motions keep the clearance from it."""
+    motions keep the clearance from it. (Since the UR5 file carries UR's published 180 deg/s
+    instead of the URDF's 3.15-3.2 rad/s, ur5_payload's equalize mode at 2 s passes 2.5 mm
+    outside the box and its shortest mode 48 mm through it: the box is in the way of one.)"""
     free = shipped_run("ur5_payload.yaml")
     kept = shipped_run("ur5_keepout.yaml")
     study = load_study(ROOT / "studies" / "ur5_keepout.yaml")
@@ -221,7 +223,7 @@ def test_the_keep_out_box_is_avoided(shipped_run):
     uniform = SplineMotion(q0, qf, 2.0, study.motion.control_points)
     Q0 = uniform.sample(uniform.initial_x(), uniform.time_grid(0.005)).q_rad
     assert scene.distances(Q0, fixture).min() < 0  # the uniform motion goes through the box
-    assert closest(free, "shortest") < 0 and closest(free, "equalize") < 0
+    assert min(closest(free, "shortest"), closest(free, "equalize")) < 0
     for objective in ("equalize", "shortest"):
         assert closest(kept, objective) >= study.workcell.clearance_m - 1e-6
 
