@@ -74,6 +74,7 @@ def test_a_dask_cluster_gives_the_local_numbers(study, times, cluster, tmp_path)
         assert f.read_bytes() == (tmp_path / "dask" / "trajectories" / f.name).read_bytes()
 
 
+@pytest.mark.slow  # waits out the client's 10 s connect timeout: 12 s of the fast suite's 3 min
 def test_an_unreachable_scheduler_is_one_line(tmp_path):
     r = subprocess.run([sys.executable, "-m", "altplan.cli", "run",
                         str(ROOT / "studies" / "yoo2020.yaml"), "-o", str(tmp_path / "o"),
