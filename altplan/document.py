@@ -60,9 +60,7 @@ def inputs(study: Study, robot, objectives: list[str], cycle_times: list[float],
             searched: bool) -> dict:
     joints = []
     margin, speed = study.per_joint("torque_margin"), study.per_joint("speed_margin")
-    own = np.array([np.inf if j.tau_rate_max_Nm_s is None else j.tau_rate_max_Nm_s
-                    for j in study.joints])  # the robot's own, and the study's: the smaller
-    rate = np.minimum(study.per_joint("torque_rate_max_Nm_s"), own)
+    rate = study.torque_rate_bound()
     sources = study.origin.limit_sources
     sized = plan.sizing(study)
     for i, (j, rj) in enumerate(zip(study.joints, robot.joints)):

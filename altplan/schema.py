@@ -270,6 +270,13 @@ class Study(_StudyBase):
                 raise ValueError(f"motion.{key}: no joint named {bad}; joints: {', '.join(names)}")
         return self
 
+    def torque_rate_bound(self) -> np.ndarray:
+        """|dtau/dt| bound per joint: the smaller of motion.torque_rate_max_Nm_s and the
+        robot's own tau_rate_max_Nm_s (inf: none)."""
+        own = np.array([np.inf if j.tau_rate_max_Nm_s is None else j.tau_rate_max_Nm_s
+                        for j in self.joints])
+        return np.minimum(self.per_joint("torque_rate_max_Nm_s"), own)
+
     def per_joint(self, key: str, none=np.inf) -> np.ndarray:
         """A per-joint motion setting as an array in joint order (``none`` where unset)."""
         v = getattr(self.motion, key)

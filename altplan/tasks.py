@@ -42,9 +42,7 @@ class TaskResult:
 def safeguards(study: Study) -> Safeguards:
     """Torque margin, torque-rate bound (the smaller of the study's and the robot's own) and
     speed margin of the study's motions."""
-    own = np.array([np.inf if j.tau_rate_max_Nm_s is None else j.tau_rate_max_Nm_s
-                    for j in study.joints])
-    rate = np.minimum(study.per_joint("torque_rate_max_Nm_s"), own)
+    rate = study.torque_rate_bound()
     speed = study.per_joint("speed_margin")
     return Safeguards(study.per_joint("torque_margin"), None if np.all(np.isinf(rate)) else rate,
                       speed_margin=None if np.all(speed == 1.0) else speed)

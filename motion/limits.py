@@ -74,6 +74,17 @@ def _rpm(w) -> float:
     return w * 60 / (2 * np.pi)  # as written since issue 7: the messages stay byte-identical
 
 
+def _own(key, value_key, bound_key, field, unit, fmt, exact, header) -> Limit:
+    """A limit of the robot's own (robot file): peak ``Measured.<field>_peak`` against
+    ``<field>_max``, a linear constraint on the spline, shown as a share of its bound."""
+    def used(m, i):
+        peak, bound = getattr(m, f"{field}_peak")[i], getattr(m, f"{field}_max")[i]
+        return peak / bound, f"{peak:{fmt}} {unit} (bound {bound:g} {unit})"
+    return Limit(key, key, value_key, bound_key, f"the robot's {bound_key} (robot file)",
+                 f"linear in the control points, {exact}", used, header=header,
+                 show="pct_of_bound", optional=True)
+
+
 JOINT_LIMITS = (
     Limit("torque", "torque", "peak_torque_ratio", "torque_margin",
           "the torque cap (robot maximum or gearbox repeated peak) times the torque margin",
@@ -90,18 +101,10 @@ JOINT_LIMITS = (
                         + ("" if m.speed_allowed[i] == 1 else
                            f" (allowed {100 * m.speed_allowed[i]:.1f} %)")),
           header="|q̇|/q̇_max [%]", show="pct2", bound_default=1.0),
-    Limit("acceleration", "acceleration", "peak_acceleration_rad_s2", "qdd_max_rad_s2",
-          "the robot's qdd_max_rad_s2 (robot file)",
-          "linear in the control points, exact at the knots",
-          lambda m, i: (m.qdd_peak[i] / m.qdd_max[i],
-                        f"{m.qdd_peak[i]:.3g} rad/s² (bound {m.qdd_max[i]:g} rad/s²)"),
-          header="|q̈|/q̈_max [%]", show="pct_of_bound", optional=True),
-    Limit("jerk", "jerk", "peak_jerk_rad_s3", "qddd_max_rad_s3",
-          "the robot's qddd_max_rad_s3 (robot file)",
-          "linear in the control points, exact per knot span",
-          lambda m, i: (m.jerk_peak[i] / m.jerk_max[i],
-                        f"{m.jerk_peak[i]:.4g} rad/s³ (bound {m.jerk_max[i]:g} rad/s³)"),
-          header="|jerk|/max [%]", show="pct_of_bound", optional=True),
+    _own("acceleration", "peak_acceleration_rad_s2", "qdd_max_rad_s2", "qdd", "rad/s²", ".3g",
+         "exact at the knots", "|q̈|/q̈_max [%]"),
+    _own("jerk", "peak_jerk_rad_s3", "qddd_max_rad_s3", "jerk", "rad/s³", ".4g",
+         "exact per knot span", "|jerk|/max [%]"),
     Limit("rate", "torque rate", "peak_torque_rate_Nm_s", "torque_rate_max_Nm_s",
           "motion.torque_rate_max_Nm_s", "windowed forward differences, hard",
           lambda m, i: (m.rate_Nm_s[i] / m.rate_max_Nm_s[i],
