@@ -3,7 +3,8 @@
 A worker on another machine has none of the study's files: the task carries their bytes (the
 study, its robot file, the URDF, the SRDF, the collision meshes), with their layout relative
 to a common folder so that every relative path in them still resolves. A worker writes them
-once per bundle into a temporary folder and loads the study from there.
+once per bundle into a temporary folder, removed when the process ends, and loads the
+study from there.
 
 ``package://`` URIs (a vendor URDF as example-robot-data ships it) resolve on the worker too,
 which may not have the package installed: the bundle carries each package's ``package.xml``
@@ -14,8 +15,10 @@ bundled folder (``robot.package_dirs``, looked in first).
 from __future__ import annotations
 
 import hashlib
+import multiprocessing.util
 import os
 import re
+import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -117,6 +120,11 @@ def materialise(b: Bundle) -> Path:
     root = _MATERIALISED.get(b.digest)
     if root is None:
         root = Path(tempfile.mkdtemp(prefix="altplan-bundle-"))
+        # removed when the process ends: a pool worker's exit runs multiprocessing's exit
+        # functions (atexit does not run there), the main process's run at interpreter exit;
+        # without it every task process left its copy behind (1647 folders in /tmp here)
+        multiprocessing.util.Finalize(None, shutil.rmtree, args=(str(root),),
+                                      kwargs={"ignore_errors": True}, exitpriority=1)
         for rel, data in b.files.items():
             (root / rel).parent.mkdir(parents=True, exist_ok=True)
             (root / rel).write_bytes(data)

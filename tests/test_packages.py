@@ -167,3 +167,26 @@ def test_a_screw_table_study_under_a_ros_package_bundles_unchanged(tmp_path):
     b = bundle_of(load_study(study), study)
     assert b.files[b.study] == study.read_bytes()
     assert load_study(materialise(b)).robot.name
+
+
+def _materialise_in_worker(b):
+    from altplan.bundle import materialise
+    p = materialise(b)
+    return str(p.parents[len(Path(b.study).parts) - 1]), p.is_file()
+
+
+def test_a_workers_bundle_folder_is_removed_when_the_worker_ends(tmp_path):
+    """Each task process writes its bundle once; the folder goes with the process (a pool
+    worker runs no atexit handler: without the finaliser every run left its copies in /tmp)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from altplan.bundle import bundle_of
+
+    path = _study(tmp_path, ROOT / "robots" / "ur10.yaml")
+    b = bundle_of(load_study(path), path)
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(1, mp_context=ctx) as pool:
+        root, written = pool.submit(_materialise_in_worker, b).result()
+        assert written and Path(root).is_dir()  # there while the worker lives
+    assert not Path(root).exists(), root
