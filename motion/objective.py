@@ -100,7 +100,7 @@ class _Base:
             robot.qd_max_rad_s * np.asarray(safeguards.speed_margin, float)
         self.A, self.b, self.c = motion.speed_constraint(qd_max)
         # the robot's own acceleration and jerk limits: linear too, exact at the knots
-        rows = [motion.derivative_constraint(order, lim) for order, lim in
+        rows = [motion.derivative_constraint(order, lim, qd_max) for order, lim in
                 ((2, robot.qdd_max_rad_s2), (3, robot.qddd_max_rad_s3)) if np.isfinite(lim).any()]
         if rows:
             self.A, self.b, self.c = (np.concatenate([v] + [r[i] for r in rows])

@@ -137,7 +137,26 @@ class SplineMotion:
         c = np.asarray(qd_max_rad_s, float)[:, None] * span[None, :] / k
         return A, b.ravel(), c.ravel()
 
-    def derivative_constraint(self, order: int, limit):
+    def _derivative_rows(self, order: int) -> np.ndarray:
+        """(m - order, m): the ``order``-th derivative's control points from all of P."""
+        D = BSpline(self.knots, np.eye(self.m), self.k).derivative(order).c
+        return np.asarray(D)[: self.m - order]
+
+    def implied_derivative_bound(self, order: int, qd_max_rad_s) -> np.ndarray:
+        """(N, m - order): a bound on each ``order``-th derivative control point that the
+        speed rows of :meth:`speed_constraint` already impose. Those control points are
+        linear in the speed's, ``D_o = T V`` (T: the derivative of the speed spline), and the
+        speed rows hold ``|V_j| <= q̇_max``, so ``|D_o,r| <= q̇_max sum_j |T_rj|``; the first
+        and last speed control points are 0 (rest at both ends)."""
+        m, k = self.m, self.k
+        T = BSpline(self.knots[1:-1], np.eye(m - 1), k - 1).derivative(order - 1).c
+        T = np.asarray(T)[: m - order]  # (m - order, m - 1)
+        # the speed rows bound every interior speed control point by q̇_max
+        c = np.zeros((self.n, m - 1))
+        c[:, 1:-1] = (np.asarray(qd_max_rad_s, float) * np.ones(self.n))[:, None]
+        return c @ np.abs(T).T
+
+    def derivative_constraint(self, order: int, limit, qd_max_rad_s=None):
         """``c >= A x + b >= -c`` on the control points of the ``order``-th derivative, for
         the joints whose ``limit`` is finite (A: rows of those joints only, all of x).
 
@@ -145,23 +164,33 @@ class SplineMotion:
         the same knots; its control points are linear in the spline's. Bounding them bounds
         the derivative everywhere (convex hull); for the cubic's acceleration (degree 1) and
         jerk (degree 0) they *are* its values at the knots and per span, so the bound is exact.
+
+        ``qd_max_rad_s``: leave out the rows the speed limits already imply
+        (:meth:`implied_derivative_bound`), which cannot bind and only cost the solver: the
+        Panda's jerk limits (7500-10 000 rad/s^3) are implied at every m and t_f measured, and
+        SLSQP's own work per iteration at m = 17 fell from 14.4 to 10.2 ms with 378 of its 602
+        linear rows left out. The feasible set is the same.
         """
         n, m, nf = self.n, self.m, self.n_free
-        D = BSpline(self.knots, np.eye(m), self.k).derivative(order).c  # (m - order, m) rows
-        D = np.asarray(D)[: m - order]
+        D = self._derivative_rows(order)
         # the fixed control points: two at q0, two at qf (rest at both ends)
         lo, hi = D[:, :2].sum(axis=1), D[:, m - 2:].sum(axis=1)
         Di = D[:, 2:m - 2]
         limit = np.asarray(limit, float) * np.ones(n)
-        joints = np.flatnonzero(np.isfinite(limit))
-        A = np.zeros((joints.size * Di.shape[0], n * nf))
-        b = np.zeros(joints.size * Di.shape[0])
-        c = np.zeros_like(b)
-        for r, i in enumerate(joints):
-            rows = slice(r * Di.shape[0], (r + 1) * Di.shape[0])
-            A[rows, i * nf:(i + 1) * nf] = Di
-            b[rows] = lo * self.q0[i] + hi * self.qf[i]
-            c[rows] = limit[i]
+        keep = np.broadcast_to(np.isfinite(limit)[:, None], (n, Di.shape[0]))
+        if qd_max_rad_s is not None:
+            keep = keep & (self.implied_derivative_bound(order, qd_max_rad_s) > limit[:, None])
+        rows_of = [np.flatnonzero(keep[i]) for i in range(n)]
+        total = int(sum(r.size for r in rows_of))
+        A = np.zeros((total, n * nf))
+        b, c = np.zeros(total), np.zeros(total)
+        at = 0
+        for i, rows in enumerate(rows_of):
+            r = slice(at, at + rows.size)
+            A[r, i * nf:(i + 1) * nf] = Di[rows]
+            b[r] = lo[rows] * self.q0[i] + hi[rows] * self.qf[i]
+            c[r] = limit[i]
+            at += rows.size
         return A, b, c
 
 

@@ -68,6 +68,53 @@ def test_derivative_rows_are_the_acceleration_at_the_knots_and_the_jerk_per_span
         assert np.abs(A @ x + b).max() == pytest.approx(peak, rel=1e-9)
 
 
+def _within_speed(motion, qd_max, rng, count=300):
+    """Random motions within the speed rows: perturbations of the uniform motion, each
+    scaled back along the ray from it until every speed row holds (most end on one)."""
+    A, b, c = motion.speed_constraint(qd_max)
+    x0 = motion.uniform_x()
+    assert np.all(np.abs(A @ x0 + b) <= c)
+    for _ in range(count):
+        dx = rng.standard_normal(x0.size) * rng.uniform(0.1, 3.0)
+        lo, hi = 0.0, 1.0
+        if np.all(np.abs(A @ (x0 + dx) + b) <= c):
+            yield x0 + dx
+            continue
+        for _ in range(40):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if np.all(np.abs(A @ (x0 + mid * dx) + b) <= c) else (lo, mid)
+        yield x0 + lo * dx
+
+
+@pytest.mark.parametrize("m,t_f", [(10, 1.5), (17, 3.0), (31, 6.0)])
+def test_rows_the_speed_limits_imply_are_left_out_and_the_feasible_set_is_the_same(m, t_f):
+    """The acceleration and jerk control points are linear in the speed's: a row whose
+    bound the speed rows already impose is left out (it cannot bind), and no motion within
+    the speed rows ever exceeds that implied bound."""
+    motion = SplineMotion(np.array([0.0, 1.0]), np.array([1.2, -0.6]), t_f, m, 3)
+    qd_max = np.array([2.0, 2.6])
+    rng = np.random.default_rng(m)
+    peak = {2: 0.0, 3: 0.0}
+    for x in _within_speed(motion, qd_max, rng):
+        P = motion.control_points(x)
+        for order in (2, 3):
+            D = P @ motion._derivative_rows(order).T
+            ratio = np.abs(D) / motion.implied_derivative_bound(order, qd_max)
+            peak[order] = max(peak[order], float(ratio.max()))
+    assert peak[2] <= 1 + 1e-12 and peak[3] <= 1 + 1e-12, peak
+    assert peak[2] > 0.5 and peak[3] > 0.3, peak  # the bound is not vacuous
+    for order in (2, 3):
+        implied = motion.implied_derivative_bound(order, qd_max)
+        limit = np.array([np.median(implied[0]), 10 * implied[1].max()])
+        A, _, _ = motion.derivative_constraint(order, limit)
+        Ak, bk, ck = motion.derivative_constraint(order, limit, qd_max)
+        assert Ak.shape[0] == int((implied[0] > limit[0]).sum())  # joint 2's all left out
+        for x in _within_speed(motion, qd_max, rng, 100):
+            full = motion.derivative_constraint(order, limit)
+            assert (np.all(np.abs(full[0] @ x + full[1]) <= full[2] * (1 + 1e-12))
+                    == np.all(np.abs(Ak @ x + bk) <= ck * (1 + 1e-12)))
+
+
 @pytest.mark.parametrize("which", ["qdd_max_rad_s2", "qddd_max_rad_s3"])
 def test_acceleration_and_jerk_limits_bind_and_hold_at_1ms(planar, free, which):
     study, robot, motion = planar
