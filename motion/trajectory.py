@@ -167,9 +167,9 @@ class SplineMotion:
 
         ``qd_max_rad_s``: leave out the rows the speed limits already imply
         (:meth:`implied_derivative_bound`), which cannot bind and only cost the solver: the
-        Panda's jerk limits (7500-10 000 rad/s^3) are implied at every m and t_f measured, and
-        SLSQP's own work per iteration at m = 17 fell from 14.4 to 10.2 ms with 378 of its 602
-        linear rows left out. The feasible set is the same.
+        Panda's jerk limits (7500-10 000 rad/s^3) are implied at every m and t_f measured (the
+        speed limits allow at most 3600 rad/s^3 at m = 31, t_f = 1.5 s); its acceleration
+        limits in part. The feasible set is the same (``benchmarks/bench_rows.py``).
         """
         n, m, nf = self.n, self.m, self.n_free
         D = self._derivative_rows(order)
