@@ -2,7 +2,7 @@
 cycle times, each run as a user would run it, with the shipped defaults.
 
     .venv/bin/python benchmarks/bench_robustness.py --seed 1 --cases 40 [--jobs 2]
-        [--out docs/benchmarks.md]
+        [--keep DIR [--reuse | --finished]] [--out docs/benchmarks.md]
 
 A case: a robot (UR5 or Panda from ``robots/``, UR10 from the installed example-robot-data
 package, ``robots/ur10.yaml``), a steel block on the flange (mass up to the maker's rated
@@ -14,8 +14,10 @@ objectives, floor and SRDF, ``control_points`` left to its default. Each case is
 
 Prints per case the status of each objective, m used, the shortest mode's bound fraction and
 the wall time; then found / impossible / not found, the bound fraction's median and 10th
-percentile over found shortest modes, and the median wall per case. ``--out`` appends the
-summary to a Markdown file with the commit, date and core count.
+percentile over found shortest modes, the median wall per case and where the time went
+(each m's design, the ranges, the rest). ``--reuse`` continues a stopped run in ``--keep``;
+``--finished`` only summarises the cases finished there. ``--out`` appends the summary to a
+Markdown file with the commit, date and core count.
 """
 
 from __future__ import annotations
@@ -168,6 +170,10 @@ def _row(row: dict, out: Path, proc) -> dict:
         row[f"{c['objective']}_apart_decides"] = bool(together.get("apart"))
         if c["objective"] == "shortest":
             row["bound_fraction"] = c["bound_fraction"]
+    first = doc["cases"][0] if doc["cases"] else {}
+    # where the case's time went: each m's design (both objectives), then its ranges
+    row["stage_wall_s"] = {str(t["m"]): t["wall_s"] for t in first.get("control_points_tried", [])}
+    row["ranges_wall_s"] = first.get("ranges_wall_s") or 0.0
     return row
 
 
@@ -192,7 +198,33 @@ def summary(rows: list[dict]) -> list[str]:
     lines.append(f"wall per case: median {np.median(walls):.0f} s, max {walls.max():.0f} s; "
                  f"m used by found shortest modes: " +
                  ", ".join(f"{m}: {ms.count(m)}" for m in sorted(set(ms))))
-    return lines
+    return lines + time_split(rows)
+
+
+def time_split(rows: list[dict]) -> list[str]:
+    """Shares of the cases' wall: each m's design, the ranges, the rest; and the median wall
+    by the highest m a case tried."""
+    rows = [r for r in rows if r.get("stage_wall_s") is not None]
+    total = sum(r["wall_s"] for r in rows)
+    if not rows or total <= 0:
+        return []
+    stage: dict[str, float] = {}
+    for r in rows:
+        for m, w in r["stage_wall_s"].items():
+            stage[m] = stage.get(m, 0.0) + w
+    ranges = sum(r["ranges_wall_s"] for r in rows)
+    parts = [f"m = {m} {100 * w / total:.0f} %" for m, w in sorted(stage.items(),
+                                                                  key=lambda kv: int(kv[0]))]
+    rest = total - sum(stage.values()) - ranges
+    out = [f"where the time went ({total:.0f} s): " + ", ".join(parts)
+           + f", the ranges {100 * ranges / total:.0f} %, the rest {100 * rest / total:.0f} %"]
+    top = {}
+    for r in rows:
+        if r["stage_wall_s"]:
+            top.setdefault(max(int(m) for m in r["stage_wall_s"]), []).append(r["wall_s"])
+    out.append("by the highest m tried: " + ", ".join(
+        f"m = {m}: {len(w)} cases, median {np.median(w):.0f} s" for m, w in sorted(top.items())))
+    return out
 
 
 def main(argv=None) -> int:
@@ -205,10 +237,16 @@ def main(argv=None) -> int:
     ap.add_argument("--reuse", action="store_true",
                     help="take the cases already finished in --keep as they are (a stopped run, "
                     "continued; their walls are those of that run)")
+    ap.add_argument("--finished", action="store_true",
+                    help="with --keep: summarise the cases already finished there, run nothing")
     a = ap.parse_args(argv)
     folder = Path(a.keep) if a.keep else Path(tempfile.mkdtemp(prefix="altplan_robust_"))
     folder.mkdir(parents=True, exist_ok=True)
-    cases = draw(a.seed, a.cases, folder)
+    # --finished draws into a folder of its own: the studies in --keep may be in use
+    cases = draw(a.seed, a.cases, Path(tempfile.mkdtemp()) if a.finished else folder)
+    if a.finished:
+        cases = [c for c in cases if (folder / (c["name"] + "_out") / "results.json").exists()]
+        a.reuse = True
     t0 = time.perf_counter()
     rows = []
     with ThreadPoolExecutor(a.jobs) as pool:
@@ -224,11 +262,13 @@ def main(argv=None) -> int:
                      if row.get("shortest_apart") is not None else "")
                   + f"), {row['wall_s']:.0f} s" + (f" ERROR {row['error']}" if "error" in row
                                                    else ""), flush=True)
-    lines = summary(rows) + [f"total wall {time.perf_counter() - t0:.0f} s with {a.jobs} jobs"]
+    lines = summary(rows) + ([] if a.finished else
+                             [f"total wall {time.perf_counter() - t0:.0f} s with {a.jobs} jobs"])
     print("\n".join(lines))
     (folder / "rows.json").write_text(json.dumps(rows, indent=1))
     if a.out:
-        append(a.out, f"Robustness, seed {a.seed}, {a.cases} cases, --jobs {a.jobs}",
+        which = f"{len(rows)} of {a.cases} cases" if a.finished else f"{a.cases} cases"
+        append(a.out, f"Robustness, seed {a.seed}, {which}, --jobs {a.jobs}",
                [f"- {x}" for x in lines])
     return 0
 
