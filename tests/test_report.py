@@ -418,3 +418,23 @@ def test_recheck_covers_the_list_of_limits_and_catches_a_wrong_average(fixture_d
     out = recheck_case(wrong, opt, None, joints)
     moving = [r for r, v in zip(out["rows"], case["avg_torque_Nm"]) if v > 0]
     assert not out["ok"] and moving and not any(r["ok"] for r in moving)
+
+
+def test_a_text_row_the_same_for_every_joint_is_one_cell(fixture_dir, tmp_path):
+    """The datasheet a robot's limits come from, named once across the joints; a row that
+    differs by joint keeps one cell per joint."""
+    d = _copy(fixture_dir, tmp_path)
+    source = "UR5 technical specifications (CB3): joint speed 180 deg/s"
+
+    def edit(res):
+        for i, jt in enumerate(res["inputs"]["joints"]):
+            jt["limits_source"] = source
+            jt["gearbox_source"] = f"catalogue page {i}"
+    _edit(d, edit)
+    report.write_report(d, pdf=False)
+    html = (d / "report.html").read_text(encoding="utf-8")
+    n = len(json.loads((d / "results.json").read_text())["inputs"]["joints"])
+    assert html.count(source) == 1, html.count(source)
+    assert f'colspan="{n}">{source} (every joint)</td>' in html
+    for i in range(n):
+        assert html.count(f"catalogue page {i}<") == 1

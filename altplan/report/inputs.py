@@ -86,6 +86,11 @@ def inputs_view(res: dict) -> dict:
         row(M("Start pose q(0)"), "deg", "start_deg"),
         row(M("End pose q(t<sub>f</sub>)"), "deg", "end_deg"),
     ]
+    for r in rows:
+        # a text row the same for every joint (a catalogue's or datasheet's name) is one cell
+        # across the joints: six copies of a long source, one word per line, said nothing more
+        r["same"] = (not r["unit"] and len(joints) > 1 and len(set(r["values"])) == 1
+                     and r["values"][0] != DASH)
     robot = inp["robot"]
     rel = inp["reliability"]
     mot = inp.get("motion") or {}
