@@ -151,10 +151,9 @@ class SplineMotion:
         m, k = self.m, self.k
         T = BSpline(self.knots[1:-1], np.eye(m - 1), k - 1).derivative(order - 1).c
         T = np.asarray(T)[: m - order]  # (m - order, m - 1)
-        # the speed rows bound every interior speed control point by q̇_max
-        c = np.zeros((self.n, m - 1))
-        c[:, 1:-1] = (np.asarray(qd_max_rad_s, float) * np.ones(self.n))[:, None]
-        return c @ np.abs(T).T
+        # the speed rows bound every interior speed control point (1 .. m-3) by q̇_max
+        return np.outer(np.asarray(qd_max_rad_s, float) * np.ones(self.n),
+                        np.abs(T[:, 1:-1]).sum(axis=1))
 
     def derivative_constraint(self, order: int, limit, qd_max_rad_s=None):
         """``c >= A x + b >= -c`` on the control points of the ``order``-th derivative, for
