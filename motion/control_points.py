@@ -15,20 +15,34 @@ goes up
   :data:`CLIMB_MAX_M`: one ``shortest`` solve from the previous optimum at the next m (its
   equalize and shortest modes carry over unchanged).
 
+* at the last m, when not every objective was found below it, first for the joint behind
+  only (:mod:`motion.subspace`): the other joints keep curves of the m before, the joint with
+  the lowest level in the previous m's mode nearest to equal life gets the last m. If every
+  objective is found so, the case is kept there; otherwise the full last m follows, also
+  started from what that stage reached. Measured on robustness seed 5 case00 (Panda, 0.75 kg,
+  t_f = 5.1 s; not found at m = 17 with joint 7 behind): with joint 7 alone at m = 31 (105
+  variables instead of 189) ``equalize`` was found in 4.6 s and ``shortest`` in 38 s from the
+  m = 17 modes; the full m = 31 design took 465 s and its ``shortest`` more than 1100 s.
+
 Every m of the sequence nests the knots of the one before (m - 3 spans: 7, 14, 28), so knot
 insertion carries a motion over exactly (:meth:`SplineMotion.carry`, 1e-15 rad measured): a
 higher m contains every motion of a lower one, its reachable ranges contain theirs, and the
-joints' ranges are computed once, at the m kept, from every motion met on the way.
+joints' ranges are computed once, at the m kept, from every motion met on the way (for a case
+kept with one joint refined, in that restriction: its bound is the bound of those curves).
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, replace
+
+import numpy as np
 
 from .objective import Equalize, Shortest
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .solver import MAXITER, drake_checked
+from .subspace import JointControlPoints
 from .testmode import (Design, Route, _found, _level, _with_totals, add_ranges, design,
                        equalize_as_shortest, improve_from, range_starts)
 from .trajectory import SplineMotion
@@ -55,14 +69,19 @@ class Trial:
     outcome: dict  # objective -> "found" | message of the route shown
     level: float | None  # shortest common level (1 / h) if found
     wall_s: float
+    refined: tuple[int, ...] = ()  # only these joints at m, the others at others_m
+    others_m: int | None = None
 
 
-def _trial(m: int, d: Design) -> Trial:
+def _trial(m: int, d: Design, wall_s: float | None = None,
+           joints: JointControlPoints | None = None) -> Trial:
     outcome = {k: ("found" if _found(c) else _short(c.solve.message)) for k, c in d.cases.items()}
     sh = d.cases.get("shortest")
     level = _level(sh) if sh is not None and _found(sh) else None
-    wall = sum(c.solve.wall_s for c in d.cases.values())
-    return Trial(m, outcome, level, wall)
+    wall = sum(c.solve.wall_s for c in d.cases.values()) if wall_s is None else wall_s
+    if joints is None:
+        return Trial(m, outcome, level, wall)
+    return Trial(m, outcome, level, wall, joints.refined, joints.coarse_m)
 
 
 def _short(message: str) -> str:
@@ -88,7 +107,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     motion (its m) and every m tried. ``ranges`` as for :func:`motion.testmode.design`,
     computed once, at the m kept."""
     tried: list[Trial] = []
-    best = best_motion = None
+    best = best_motion = joints = None
     for m in sequence:
         mo = motion.with_control_points(m)
         cap = _maxiter(m, sequence)
@@ -100,10 +119,22 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 tried.append(Trial(m, {"shortest": "no higher common level"}, None, wall))
                 break
         else:  # the quick route set: a stall is answered by more m, not more starts
+            part = None
+            if best is not None and m == sequence[-1] and _behind(p, best) is not None:
+                sub = JointControlPoints.of(mo, best_motion, [_behind(p, best)])
+                t0 = time.perf_counter()
+                part = _refined(p.restricted(sub), best, best_motion, mo, cap)
+                tried.append(_trial(m, part, time.perf_counter() - t0, sub))
+                if _all_found(part):
+                    best, best_motion, joints = part, mo, sub
+                    break
             d = design(p, mo, objectives, ranges=False, seed=seed, quick=True, maxiter=cap,
                        fallback=False)
             if best is not None:  # also from the previous m's modes: the same curves here
-                improve_from(p, mo, d, _carried(best, best_motion, mo), cap)
+                starts = _carried(best, best_motion, mo) + ([] if part is None else [
+                    (f"{name}, one joint at m = {m}", c.x) for name, c in part.cases.items()
+                    if c.feasible])
+                improve_from(p, mo, d, starts, cap)
                 _equalize_from(p, mo, d, best, best_motion, cap)
         tried.append(_trial(m, d))
         gain = _gain(d, best)
@@ -114,6 +145,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
         if _all_found(best) and ("shortest" not in best.cases
                                  or (gain is not None and gain < MIN_GAIN)):
             break
+    p = p.restricted(joints)  # a case kept with one joint refined: its ranges in those curves
     if ranges or (ranges is None and "shortest" in objectives):
         # only what decides (motion.ranges.reachable, lazy): the bound, and for a case not
         # found the minima until the ranges overlap or the deciding extremes were searched
@@ -125,12 +157,47 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
             _together(p, best_motion, best)
     equalize_as_shortest(best)  # after every m and route: a shortest mode is still searched
     best.m, best.m_tried = best_motion.m, tried
+    best.m_joints = None if joints is None else joints.per_joint_m(motion.n)
     # "initial" is the uniform motion of the m kept, as its CSV (altplan.tasks) shows: a mode
     # carried up from a lower m still bears that m's (the UR10 + 10 kg report's re-check
     # flagged a 94 % difference in the initial AF)
     af0 = p.verify(best_motion, best_motion.initial_x()).af
     best.cases = {k: replace(c, af_initial=af0) for k, c in best.cases.items()}
     return best, best_motion, tried
+
+
+def _behind(p: Problem, d: Design) -> int | None:
+    """The joint with the lowest level ``a_i`` in ``d``'s feasible mode nearest to equal life
+    (smallest T_accel CV); None if no mode is within every limit."""
+    modes = [c for c in d.cases.values() if c.feasible]
+    if not modes:
+        return None
+    c = min(modes, key=lambda c: c.t_accel_cv)
+    return int(np.argmin(np.asarray(c.verification.af) / p.T_n_h))
+
+
+def _refined(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
+             maxiter: int) -> Design:
+    """``prev`` carried to ``fine`` and searched from its modes in ``p``'s restriction
+    (:mod:`motion.subspace`): ``shortest`` from each mode, then ``equalize`` from each mode
+    and from a shortest mode found."""
+    cases = {}
+    for name, c in prev.cases.items():
+        x = fine.carry(coarse, c.x)
+        cases[name] = replace(c, x=x, verification=p.verify(fine, x))
+    d = Design(cases, {k: list(v) for k, v in prev.routes.items()}, dict(prev.chosen))
+    where = ", ".join(p.robot.joints[j].name for j in p.joints.refined)
+    starts = [(f"{name}, {where} alone at m = {fine.m}", x) for name, x in
+              _carried(prev, coarse, fine)]
+    if "shortest" in d.cases and not _found(d.cases["shortest"]):
+        improve_from(p, fine, d, starts, maxiter)
+    if "equalize" in d.cases and not _found(d.cases["equalize"]):
+        extra = [("the shortest mode found there", d.cases["shortest"].x)] if (
+            "shortest" in d.cases and _found(d.cases["shortest"])) else []
+        for name, x0 in extra + starts:
+            if _equalize_route(p, fine, d, name, x0, maxiter):
+                break
+    return d
 
 
 def _maxiter(m: int, sequence) -> int:
