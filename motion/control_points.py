@@ -120,7 +120,8 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 break
         else:  # the quick route set: a stall is answered by more m, not more starts
             part = None
-            if best is not None and m == sequence[-1] and _behind(p, best) is not None:
+            if (best is not None and m == sequence[-1] and mo.nests(best_motion)
+                    and _behind(p, best) is not None):
                 sub = JointControlPoints.of(mo, best_motion, [_behind(p, best)])
                 t0 = time.perf_counter()
                 part = _refined(p.restricted(sub), best, best_motion, mo, cap)
@@ -167,12 +168,11 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
 
 
 def _behind(p: Problem, d: Design) -> int | None:
-    """The joint with the lowest level ``a_i`` in ``d``'s feasible mode nearest to equal life
-    (smallest T_accel CV); None if no mode is within every limit."""
-    modes = [c for c in d.cases.values() if c.feasible]
-    if not modes:
+    """The joint with the lowest level ``a_i`` in ``d``'s mode nearest to equal life (smallest
+    T_accel CV; a mode within every limit first); None if ``d`` has no mode."""
+    if not d.cases:
         return None
-    c = min(modes, key=lambda c: c.t_accel_cv)
+    c = min(d.cases.values(), key=lambda c: (not c.feasible, c.t_accel_cv))
     return int(np.argmin(np.asarray(c.verification.af) / p.T_n_h))
 
 
@@ -180,21 +180,24 @@ def _refined(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
              maxiter: int) -> Design:
     """``prev`` carried to ``fine`` and searched from its modes in ``p``'s restriction
     (:mod:`motion.subspace`): ``shortest`` from each mode, then ``equalize`` from each mode
-    and from a shortest mode found."""
+    and from the shortest mode found."""
     cases = {}
     for name, c in prev.cases.items():
         x = fine.carry(coarse, c.x)
         cases[name] = replace(c, x=x, verification=p.verify(fine, x))
     d = Design(cases, {k: list(v) for k, v in prev.routes.items()}, dict(prev.chosen))
     where = ", ".join(p.robot.joints[j].name for j in p.joints.refined)
-    starts = [(f"{name}, {where} alone at m = {fine.m}", x) for name, x in
-              _carried(prev, coarse, fine)]
+    # every mode, within the limits or not (a case whose m = 17 modes all touch an obstacle:
+    # robustness seed 5 case02)
+    starts = [(f"the m = {coarse.m} {name} mode, {where} alone at m = {fine.m}", c.x)
+              for name, c in d.cases.items()]
     if "shortest" in d.cases and not _found(d.cases["shortest"]):
         improve_from(p, fine, d, starts, maxiter)
     if "equalize" in d.cases and not _found(d.cases["equalize"]):
         extra = [("the shortest mode found there", d.cases["shortest"].x)] if (
             "shortest" in d.cases and _found(d.cases["shortest"])) else []
-        for name, x0 in extra + starts:
+        for name, x0 in starts + extra:  # from the shortest mode last: on robustness seed 5
+            # case03 (Panda) equalize ran into its 500-iteration limit from it
             if _equalize_route(p, fine, d, name, x0, maxiter):
                 break
     return d

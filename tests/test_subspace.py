@@ -97,3 +97,30 @@ def test_a_restricted_solve_stays_in_the_restriction(paper):
     c = p.optimize(fine, [Shortest], x0=fine.initial_x(), maxiter=20, verify_drake=False)
     assert np.allclose(sub.project(c.x), c.x, rtol=0, atol=1e-10)
     assert c.solve.iterations > 0
+
+
+PLANAR_STUDY = ROOT / "tests" / "studies" / "planar2.yaml"
+
+
+def test_auto_m_keeps_a_case_found_with_only_the_joint_behind_refined():
+    """The two-link arm at t_f = 1 s along m = 5, 9: not found at m = 5, found with the elbow
+    alone at m = 9 (the shoulder on m = 5 curves); its bound is searched in those curves."""
+    from altplan.results import FOUND, _with_m
+    from altplan.tasks import _case
+    from motion.control_points import design_auto
+    from motion.testmode import _found, _level
+
+    _, p, motion = _case(str(PLANAR_STUDY), 1.0, 5)
+    d, mo, tried = design_auto(p, motion, ["equalize", "shortest"], sequence=(5, 9))
+    assert [(t.m, t.refined, t.others_m) for t in tried] == [(5, (), None), (9, (1,), 5)]
+    assert mo.m == d.m == 9 and d.m_joints == [5, 9]
+    sub = JointControlPoints.of(mo, motion, [1])
+    for c in d.cases.values():
+        assert _found(c)
+        assert np.allclose(sub.project(c.x), c.x, rtol=0, atol=1e-10)
+    assert d.ranges is not None and d.ranges.level_bound(p.T_n_h)[0] >= _level(
+        d.cases["shortest"]) * (1 - 1e-9)
+    for x in d.ranges.hi_x:  # the bound's witnesses are curves of the restriction too
+        assert np.allclose(sub.project(x), x, rtol=0, atol=1e-10)
+    reason, _ = _with_m("shortest", FOUND, "r", [], d, ["shoulder", "elbow"])
+    assert reason.startswith("r; found at m = 9 for elbow, m = 5 for the other joints (m = 5: ")
