@@ -32,6 +32,7 @@ bench: install
 	$(PY) benchmarks/bench_collision.py --out $(BENCH_OUT)
 	$(PY) benchmarks/bench_parallel.py --out $(BENCH_OUT)
 	$(PY) benchmarks/bench_rows.py --out $(BENCH_OUT)
+	$(PY) benchmarks/bench_joint_m.py --out $(BENCH_OUT)
 	$(PY) benchmarks/bench_issue_cases.py --jobs $(JOBS) --out $(BENCH_OUT)
 	$(PY) benchmarks/bench_robustness.py --seed 1 --cases 40 --jobs $(JOBS) --out $(BENCH_OUT)
 	$(PY) benchmarks/bench_robustness.py --seed 2 --cases 40 --jobs $(JOBS) --out $(BENCH_OUT)

@@ -200,6 +200,10 @@ def _refined(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
             # case03 (Panda) equalize ran into its 500-iteration limit from it
             if _equalize_route(p, fine, d, name, x0, maxiter):
                 break
+    # a mode found below and carried over unchanged needs its Drake check at this m too (seed 5
+    # case16: its equalize mode, found at m = 17, showed "differ from Drake's by nan")
+    d.cases = {k: drake_checked(p.robot, fine, c) if np.isnan(c.verification.drake_max_rel_diff)
+               else c for k, c in d.cases.items()}
     return d
 
 

@@ -116,7 +116,7 @@ def test_auto_m_keeps_a_case_found_with_only_the_joint_behind_refined():
     assert mo.m == d.m == 9 and d.m_joints == [5, 9]
     sub = JointControlPoints.of(mo, motion, [1])
     for c in d.cases.values():
-        assert _found(c)
+        assert _found(c) and np.isfinite(c.verification.drake_max_rel_diff)
         assert np.allclose(sub.project(c.x), c.x, rtol=0, atol=1e-10)
     assert d.ranges is not None and d.ranges.level_bound(p.T_n_h)[0] >= _level(
         d.cases["shortest"]) * (1 - 1e-9)
