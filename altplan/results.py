@@ -129,9 +129,12 @@ def _with_m(name: str, status: str, reason: str, advice: list, d: Design, names)
     what the others gave; a case not found was tried at every m, so more are not advised."""
     if not d.m_tried:
         return reason, advice
-    kept = next((t for t in d.m_tried if t.m == d.m and bool(t.refined) == bool(d.m_joints)),
-                None)  # the m the case was kept at (all joints, or some of them)
-    others = [t for t in d.m_tried if t is not kept or name not in t.outcome]
+    # the m the objective was kept at: the last trial there that found it, else the trial of
+    # the case's m (all joints, or only some of them)
+    at_m = [t for t in d.m_tried if t.m == d.m]
+    kept = next((t for t in reversed(at_m) if t.outcome.get(name) == "found"), None) or next(
+        (t for t in at_m if bool(t.refined) == bool(d.m_joints)), None)
+    others = [t for t in d.m_tried if t is not kept and name in t.outcome]
     words = "; ".join(f"{_m_words(t, names)}: " + (
         "found" if t.outcome.get(name) == "found" else f"{t.outcome.get(name, 'not tried')}")
         for t in others)

@@ -128,6 +128,14 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 tried.append(_trial(m, part, time.perf_counter() - t0, sub))
                 if _all_found(part):
                     best, best_motion, joints = part, mo, sub
+                    if "shortest" in part.cases:  # then every joint free, from its optimum
+                        full, wall = _climb(p, part, mo, mo, cap)
+                        tried.append(Trial(m, {"shortest": "found" if full is not None else
+                                               "no higher common level"},
+                                           None if full is None else
+                                           _level(full.cases["shortest"]), wall))
+                        if full is not None:
+                            best, joints = full, None
                     break
             d = design(p, mo, objectives, ranges=False, seed=seed, quick=True, maxiter=cap,
                        fallback=False)
@@ -238,7 +246,7 @@ def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
     and the solve's wall time."""
     cases = {}
     for name, c in prev.cases.items():
-        x = fine.carry(coarse, c.x)
+        x = c.x if fine is coarse else fine.carry(coarse, c.x)
         cases[name] = replace(c, x=x, verification=p.verify(fine, x))
     routes = {k: list(v) for k, v in prev.routes.items()}
     chosen = dict(prev.chosen)
@@ -247,12 +255,13 @@ def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
         return None, 0.0
     c = p.optimize(fine, [Shortest], x0=sh.x, verify_drake=False, af_initial=sh.af_initial,
                    maxiter=maxiter)
-    name = f"the m = {coarse.m} shortest mode"
-    routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}", c))
+    name, at = ((f"the m = {coarse.m} shortest mode", f"at m = {fine.m}") if fine is not coarse
+                else (f"the mode found with one joint alone at m = {fine.m}", "every joint free"))
+    routes["shortest"].append(Route.of(f"{name}, {at}", c))
     if not _found(c) or _level(c) <= _level(sh) * (1 + 1e-6):
         return None, c.solve.wall_s
     cases["shortest"] = drake_checked(p.robot, fine, _with_totals(c, [sh, c]))
-    chosen["shortest"] = f"{chosen.get('shortest', '')}; then from {name} at m = {fine.m}"
+    chosen["shortest"] = f"{chosen.get('shortest', '')}; then from {name}, {at}"
     cases = {k: (v if k == "shortest" else drake_checked(p.robot, fine, v)) for k, v in
              cases.items()}
     return Design(cases, routes, chosen), c.solve.wall_s

@@ -102,9 +102,10 @@ def test_a_restricted_solve_stays_in_the_restriction(paper):
 PLANAR_STUDY = ROOT / "tests" / "studies" / "planar2.yaml"
 
 
-def test_auto_m_keeps_a_case_found_with_only_the_joint_behind_refined():
+def test_auto_m_finds_a_case_with_only_the_joint_behind_refined_then_frees_every_joint():
     """The two-link arm at t_f = 1 s along m = 5, 9: not found at m = 5, found with the elbow
-    alone at m = 9 (the shoulder on m = 5 curves); its bound is searched in those curves."""
+    alone at m = 9 (the shoulder on m = 5 curves); then shortest from there with every joint
+    free gains (3.3x measured), so the case's motion and its bound are the full m = 9's."""
     from altplan.results import FOUND, _with_m
     from altplan.tasks import _case
     from motion.control_points import design_auto
@@ -112,15 +113,20 @@ def test_auto_m_keeps_a_case_found_with_only_the_joint_behind_refined():
 
     _, p, motion = _case(str(PLANAR_STUDY), 1.0, 5)
     d, mo, tried = design_auto(p, motion, ["equalize", "shortest"], sequence=(5, 9))
-    assert [(t.m, t.refined, t.others_m) for t in tried] == [(5, (), None), (9, (1,), 5)]
-    assert mo.m == d.m == 9 and d.m_joints == [5, 9]
+    assert [(t.m, t.refined, t.others_m) for t in tried] == [(5, (), None), (9, (1,), 5),
+                                                             (9, (), None)]
+    assert tried[2].outcome == {"shortest": "found"} and tried[2].level > tried[1].level
+    assert mo.m == d.m == 9 and d.m_joints is None
     sub = JointControlPoints.of(mo, motion, [1])
     for c in d.cases.values():
         assert _found(c) and np.isfinite(c.verification.drake_max_rel_diff)
-        assert np.allclose(sub.project(c.x), c.x, rtol=0, atol=1e-10)
-    assert d.ranges is not None and d.ranges.level_bound(p.T_n_h)[0] >= _level(
-        d.cases["shortest"]) * (1 - 1e-9)
-    for x in d.ranges.hi_x:  # the bound's witnesses are curves of the restriction too
-        assert np.allclose(sub.project(x), x, rtol=0, atol=1e-10)
-    reason, _ = _with_m("shortest", FOUND, "r", [], d, ["shoulder", "elbow"])
+    eq, sh = d.cases["equalize"], d.cases["shortest"]
+    assert np.allclose(sub.project(eq.x), eq.x, rtol=0, atol=1e-10)  # found in the restriction
+    assert not np.allclose(sub.project(sh.x), sh.x, rtol=0, atol=1e-6)  # every joint moved
+    assert d.ranges.level_bound(p.T_n_h)[0] >= _level(sh) * (1 - 1e-9)
+    names = ["shoulder", "elbow"]
+    reason, _ = _with_m("equalize", FOUND, "r", [], d, names)
     assert reason.startswith("r; found at m = 9 for elbow, m = 5 for the other joints (m = 5: ")
+    reason, _ = _with_m("shortest", FOUND, "r", [], d, names)
+    assert reason.startswith("r; found at m = 9 (m = 5: ") and reason.endswith(
+        "m = 9 for elbow, m = 5 for the other joints: found)")
