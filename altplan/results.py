@@ -116,33 +116,17 @@ def _apart_reason(ranges: JointRanges, T_n, names, j_hi: int) -> str:
             f"impossible)")
 
 
-def _m_words(t, names) -> str:
-    """``m = 31`` or ``m = 31 for panda_joint7, m = 17 for the other joints``."""
-    if not t.refined:
-        return f"m = {t.m}"
-    return (f"m = {t.m} for {', '.join(names[j] for j in t.refined)}, m = {t.others_m} for "
-            f"the other joints")
-
-
-def _with_m(name: str, status: str, reason: str, advice: list, d: Design, names):
+def _with_m(name: str, status: str, reason: str, advice: list, d: Design):
     """The reason and advice of a case whose m the tool chose: which m it was found at and
     what the others gave; a case not found was tried at every m, so more are not advised."""
     if not d.m_tried:
         return reason, advice
-    # the m the objective was kept at: the last trial there that found it, else the trial of
-    # the case's m (all joints, or only some of them)
-    at_m = [t for t in d.m_tried if t.m == d.m]
-    kept = next((t for t in reversed(at_m) if t.outcome.get(name) == "found"), None) or next(
-        (t for t in at_m if bool(t.refined) == bool(d.m_joints)), None)
-    others = [t for t in d.m_tried if t is not kept and name in t.outcome]
-    words = "; ".join(f"{_m_words(t, names)}: " + (
-        "found" if t.outcome.get(name) == "found" else f"{t.outcome.get(name, 'not tried')}")
-        for t in others)
+    others = [t for t in d.m_tried if t.m != d.m or name not in t.outcome]
+    words = "; ".join(f"m = {t.m}: " + ("found" if t.outcome.get(name) == "found" else
+                                       f"{t.outcome.get(name, 'not tried')}") for t in others)
     if status == FOUND:
-        at = _m_words(kept, names) if kept is not None else f"m = {d.m}"
-        return f"{reason}; found at {at}" + (f" ({words})" if words else ""), advice
-    tried = ", ".join(str(t.m) if not t.refined else
-                      f"{t.m} ({', '.join(names[j] for j in t.refined)} alone)" for t in d.m_tried)
+        return f"{reason}; found at m = {d.m}" + (f" ({words})" if words else ""), advice
+    tried = ", ".join(str(t.m) for t in d.m_tried)
     advice = [a.replace(", more control points", "") for a in advice
               if not a.startswith("more control points")]
     return f"{reason} (tried m = {tried}; shown: m = {d.m})", advice
@@ -182,19 +166,15 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
     af0 = np.asarray(c.af_initial)
     plan = tp.test_plan(c.T_n_h, af, c.t_f_s, study.reliability.duty_h_per_day)
     status, reason, advice = _status(c, design.ranges, names, bool(study.workcell.boxes))
-    reason, advice = _with_m(name, status, reason, advice, design, names)
+    reason, advice = _with_m(name, status, reason, advice, design)
     bound = _bound(design.ranges, c.T_n_h, names)
     level = float(np.min(af / c.T_n_h))
     return {
         "t_f_s": c.t_f_s, "objective": c.objective,
         "control_points": design.m or (None if point is None else point.m),
         "control_points_chosen": bool(design.m),
-        # per joint when only some joints were searched at that m (motion.subspace)
-        "control_points_per_joint": design.m_joints,
         "control_points_tried": [{"m": t.m, "outcome": t.outcome, "level_per_h": t.level,
-                                  "wall_s": round(t.wall_s, 3),
-                                  "refined_joints": [names[j] for j in t.refined] or None,
-                                  "others_m": t.others_m} for t in design.m_tried],
+                                  "wall_s": round(t.wall_s, 3)} for t in design.m_tried],
         "start": 0 if point is None else point.start,
         "equal_life": status, "status_reason": reason, "advice": advice,
         "converged": bool(c.converged_equal), "feasible": bool(c.feasible),

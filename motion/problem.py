@@ -11,14 +11,13 @@ an argument.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from .objective import Safeguards
 from .robot import Robot
 from .solver import CaseResult, Verification, optimize, verify
-from .subspace import JointControlPoints
 from .trajectory import SplineMotion
 
 
@@ -28,8 +27,6 @@ class Problem:
     T_n_h: np.ndarray  # per joint [h], Eq. (7)
     safeguards: Safeguards
     dt_s: float  # the optimizer's grid (the study's motion.dt_s)
-    # solves of a motion at joints.fine_m move only these control points (None: all of them)
-    joints: JointControlPoints | None = None
 
     def __post_init__(self):
         T = np.asarray(self.T_n_h, dtype=float) * np.ones(self.robot.dof)
@@ -40,13 +37,7 @@ class Problem:
         """:func:`motion.solver.optimize` of ``stages`` on this problem (``dt_s`` may be given:
         the ranges solve on a coarser grid)."""
         kw.setdefault("dt_s", self.dt_s)
-        if self.joints is not None and motion.m == self.joints.fine_m:
-            stages = [self.joints.stage(s) for s in stages]
         return optimize(self.robot, motion, stages, self.T_n_h, self.safeguards, **kw)
-
-    def restricted(self, joints: JointControlPoints | None) -> "Problem":
-        """This problem with its solves at ``joints.fine_m`` restricted to ``joints``."""
-        return replace(self, joints=joints)
 
     def check(self) -> dict:
         """The keyword arguments of :func:`motion.solver.verify` for these safeguards (no Drake

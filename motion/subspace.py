@@ -12,6 +12,11 @@ m = 17 to 31: 105 instead of 189), and its subproblem's work grows with their sq
 :class:`Restricted` wraps any objective of :mod:`motion.objective` or
 :mod:`motion.relaxations` in those variables (values unchanged, Jacobians times ``M``);
 :meth:`JointControlPoints.stage` wraps a stage class for :func:`motion.solver.optimize`.
+
+Not a step of the default m ladder (:mod:`motion.control_points`): tried first at m = 31 on
+robustness seed 5, it ran 2.9x faster but its shortest levels were 0.61-0.70x the full
+m = 31's (docs/method.md, "The joint behind alone at m = 31"). ``benchmarks/bench_joint_m.py``
+measures what it saves per SLSQP iteration.
 """
 
 from __future__ import annotations

@@ -67,7 +67,6 @@ class Design:
     ranges: JointRanges | None = None
     m: int = 0  # control points of its motion when the tool chose them (0: the case's own)
     m_tried: list = field(default_factory=list)  # motion.control_points.Trial per m tried
-    m_joints: list | None = None  # per joint, when only some joints were searched at m
 
 
 def _motion(like: SplineMotion, t_f_s: float) -> SplineMotion:

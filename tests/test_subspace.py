@@ -93,40 +93,9 @@ def test_a_restricted_solve_stays_in_the_restriction(paper):
 
     robot, fine, coarse = paper
     sub = JointControlPoints.of(fine, coarse, [0])
-    p = Problem(robot, np.full(6, 1e4), Safeguards(np.full(6, 0.9)), 0.01).restricted(sub)
-    c = p.optimize(fine, [Shortest], x0=fine.initial_x(), maxiter=20, verify_drake=False)
+    p = Problem(robot, np.full(6, 1e4), Safeguards(np.full(6, 0.9)), 0.01)
+    c = p.optimize(fine, [sub.stage(Shortest)], x0=fine.initial_x(), maxiter=20,
+                   verify_drake=False)
     assert np.allclose(sub.project(c.x), c.x, rtol=0, atol=1e-10)
     assert c.solve.iterations > 0
 
-
-PLANAR_STUDY = ROOT / "tests" / "studies" / "planar2.yaml"
-
-
-def test_auto_m_finds_a_case_with_only_the_joint_behind_refined_then_frees_every_joint():
-    """The two-link arm at t_f = 1 s along m = 5, 9: not found at m = 5, found with the elbow
-    alone at m = 9 (the shoulder on m = 5 curves); then shortest from there with every joint
-    free gains (3.3x measured), so the case's motion and its bound are the full m = 9's."""
-    from altplan.results import FOUND, _with_m
-    from altplan.tasks import _case
-    from motion.control_points import design_auto
-    from motion.testmode import _found, _level
-
-    _, p, motion = _case(str(PLANAR_STUDY), 1.0, 5)
-    d, mo, tried = design_auto(p, motion, ["equalize", "shortest"], sequence=(5, 9))
-    assert [(t.m, t.refined, t.others_m) for t in tried] == [(5, (), None), (9, (1,), 5),
-                                                             (9, (), None)]
-    assert tried[2].outcome == {"shortest": "found"} and tried[2].level > tried[1].level
-    assert mo.m == d.m == 9 and d.m_joints is None
-    sub = JointControlPoints.of(mo, motion, [1])
-    for c in d.cases.values():
-        assert _found(c) and np.isfinite(c.verification.drake_max_rel_diff)
-    eq, sh = d.cases["equalize"], d.cases["shortest"]
-    assert np.allclose(sub.project(eq.x), eq.x, rtol=0, atol=1e-10)  # found in the restriction
-    assert not np.allclose(sub.project(sh.x), sh.x, rtol=0, atol=1e-6)  # every joint moved
-    assert d.ranges.level_bound(p.T_n_h)[0] >= _level(sh) * (1 - 1e-9)
-    names = ["shoulder", "elbow"]
-    reason, _ = _with_m("equalize", FOUND, "r", [], d, names)
-    assert reason.startswith("r; found at m = 9 for elbow, m = 5 for the other joints (m = 5: ")
-    reason, _ = _with_m("shortest", FOUND, "r", [], d, names)
-    assert reason.startswith("r; found at m = 9 (m = 5: ") and reason.endswith(
-        "m = 9 for elbow, m = 5 for the other joints: found)")

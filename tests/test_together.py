@@ -106,7 +106,7 @@ def test_found_is_unaffected_by_the_together_search():
 @pytest.mark.slow  # every m up to 31 and the band there: about a minute
 def test_auto_m_case_not_found_is_searched_together_and_says_so(tmp_path):
     """planar2 with the elbow's gearbox rated 100x higher and m left to the tool: every m is
-    tried (and the joint behind alone at the last m), the ranges stay disjoint, and the joints were also searched together (the band's
+    tried, the ranges stay disjoint, and the joints were also searched together (the band's
     figure is in results.json) before the case is called impossible."""
     import json
 
@@ -123,10 +123,7 @@ def test_auto_m_case_not_found_is_searched_together_and_says_so(tmp_path):
     assert main(["run", str(path), "-o", str(out), "--no-pdf", "--cycle-times", "1"]) == 1
     for c in json.loads((out / "results.json").read_text())["cases"]:
         assert c["equal_life"] == "impossible", c["status_reason"]
-        tried = c["control_points_tried"]
-        assert [t["m"] for t in tried if not t["refined_joints"]] == [10, 17, 31]
-        # and, before the full m = 31, the joint behind alone at m = 31
-        assert [(t["m"], t["others_m"]) for t in tried if t["refined_joints"]] == [(31, 17)]
+        assert [t["m"] for t in c["control_points_tried"]] == [10, 17, 31]
         together = c["closest_together"]
         assert together["starts"] >= 1 and together["ratio"] > APART  # impossible by the ranges
         (lo0, _), (_, hi1) = c["af_reachable"]

@@ -160,15 +160,8 @@ def _m_text(m, cases: list[dict]) -> str:
     """The study's m; ``0`` is ``auto`` (altplan.schema.AUTO): then the m the cases used."""
     if m not in ([0], 0):
         return _list_g(m)
-    used = sorted({_case_m(c) for c in cases if c.get("control_points")},
-                  key=lambda t: (max(int(v) for v in t.split()[0].split("/")), t))
+    used = sorted({int(c["control_points"]) for c in cases if c.get("control_points")})
     return "auto (chosen per case" + (": m = " + ", ".join(map(str, used)) if used else "") + ")"
-
-
-def _case_m(c: dict) -> str:
-    """A case's m: one number, or each joint's (only the joint behind at the last m)."""
-    per = c.get("control_points_per_joint")
-    return "/".join(map(str, per)) + " per joint" if per else str(int(c["control_points"]))
 
 
 def _list_g(v) -> str:
