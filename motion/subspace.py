@@ -91,6 +91,8 @@ class JointControlPoints:
 
 
 class _Stage:
+    """A stage class of :func:`motion.solver.optimize` whose objectives are restricted."""
+
     def __init__(self, cls, sub: JointControlPoints):
         self.cls, self.sub = cls, sub
         self.name, self.equal_life = cls.name, cls.equal_life
