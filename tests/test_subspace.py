@@ -82,8 +82,8 @@ def test_restricted_values_and_jacobians(paper):
         scale = max(np.abs(J @ d).max(), 1e-12)
         assert np.abs(J @ d - fd).max() <= 1e-5 * scale
     assert len(o.bounds()) == v.size
-    # a coarse variable is bounded by its own joint's angle limits
-    j_of = np.argmax(np.abs(sub.M), axis=0) // fine.n_free
+    # each variable is bounded by its own joint's angle limits (joint by joint, m - 4 each)
+    j_of = np.repeat(np.arange(6), [fine.n_free if j == 4 else coarse.n_free for j in range(6)])
     lo = np.array([b[0] for b in o.bounds()[:sub.ny]])
     assert np.array_equal(lo, robot.q_min_rad[j_of])
 
@@ -96,6 +96,12 @@ def test_a_restricted_solve_stays_in_the_restriction(paper):
     p = Problem(robot, np.full(6, 1e4), Safeguards(np.full(6, 0.9)), 0.01)
     c = p.optimize(fine, [sub.stage(Shortest)], x0=fine.initial_x(), maxiter=20,
                    verify_drake=False)
-    assert np.allclose(sub.project(c.x), c.x, rtol=0, atol=1e-10)
     assert c.solve.iterations > 0
+    # the joints not refined moved along m = 10 curves: an m = 10 fit of the result (least
+    # squares on 1 ms samples) reproduces them, not the refined joint
+    t = fine.time_grid(1e-3)
+    q = fine.sample(c.x, t).q_rad
+    fit = coarse.sample(coarse.carry(fine, c.x), t).q_rad
+    err = np.abs(q - fit).max(axis=1)
+    assert np.all(err[1:] < 1e-9) and err[0] > 1e-6, err
 
