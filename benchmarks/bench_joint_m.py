@@ -18,7 +18,6 @@ import sys
 import time
 from pathlib import Path
 
-import scipy.optimize._slsqp_py as slsqp_py
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -28,34 +27,23 @@ from motion.load import LoadModel  # noqa: E402
 from motion.objective import Shortest  # noqa: E402
 from motion.solver import solve  # noqa: E402
 from motion.subspace import JointControlPoints, Restricted  # noqa: E402
+from fortran_time import fortran_seconds  # noqa: E402
 from record import append  # noqa: E402
 
 CASES = (("panda_1p5kg_auto.yaml", 2.0), ("panda_1p5kg_auto.yaml", 5.0),
          ("ur5_4kg_auto.yaml", 2.0))
-_FORTRAN = [0.0]
-_slsqp = slsqp_py.slsqp
-
-
-def _timed(*args, **kw):
-    t0 = time.perf_counter()
-    try:
-        return _slsqp(*args, **kw)
-    finally:
-        _FORTRAN[0] += time.perf_counter() - t0
-
-
 def _one(p, motion, iterations, joints=None):
     ob = Shortest(LoadModel(p.robot, motion, p.dt_s), p.T_n_h, p.safeguards)
     if joints is not None:
         ob = Restricted(ob, joints)
     x0 = motion.initial_x() if joints is None else joints.project(motion.initial_x())
     nvar = len(ob.bounds())
-    _FORTRAN[0] = 0.0
     t0 = time.perf_counter()
-    r = solve(ob, x0, maxiter=iterations)
+    with fortran_seconds() as fortran:
+        r = solve(ob, x0, maxiter=iterations)
     wall = time.perf_counter() - t0
     it = max(1, r.iterations)
-    return nvar, _FORTRAN[0] / it, (wall - _FORTRAN[0]) / it, wall, r.iterations
+    return nvar, fortran[0] / it, (wall - fortran[0]) / it, wall, r.iterations
 
 
 def main(argv=None) -> int:
@@ -63,7 +51,6 @@ def main(argv=None) -> int:
     ap.add_argument("--iterations", type=int, default=60)
     ap.add_argument("--out", default=None)
     args = ap.parse_args(argv)
-    slsqp_py.slsqp = _timed
     lines = ["| case | t_f | variables (all / one) | SLSQP's own ms per iteration (all / one) "
              "| ratio | the rest, ms per iteration (all / one) | iterations | wall s (all / one) |",
              "|---|---:|---|---|---:|---|---|---|"]

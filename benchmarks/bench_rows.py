@@ -20,7 +20,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import scipy.optimize._slsqp_py as slsqp_py
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -30,21 +29,10 @@ from motion.load import LoadModel  # noqa: E402
 from motion.objective import Shortest  # noqa: E402
 from motion.solver import solve  # noqa: E402
 from motion.trajectory import SplineMotion  # noqa: E402
+from fortran_time import fortran_seconds  # noqa: E402
 from record import append  # noqa: E402
 
 STUDY = ROOT / "tests" / "studies" / "panda_1p5kg_auto.yaml"
-_FORTRAN = [0.0]
-_slsqp = slsqp_py.slsqp
-
-
-def _timed(*args, **kw):
-    t0 = time.perf_counter()
-    try:
-        return _slsqp(*args, **kw)
-    finally:
-        _FORTRAN[0] += time.perf_counter() - t0
-
-
 @contextlib.contextmanager
 def every_row():
     """Every acceleration and jerk row, implied or not (the solver before this change)."""
@@ -60,12 +48,12 @@ def every_row():
 def _one(p, motion, iterations):
     ob = Shortest(LoadModel(p.robot, motion, p.dt_s), p.T_n_h, p.safeguards)
     rows = ob.A.shape[0] * 2
-    _FORTRAN[0] = 0.0
     t0 = time.perf_counter()
-    r = solve(ob, motion.initial_x(), maxiter=iterations)
+    with fortran_seconds() as fortran:
+        r = solve(ob, motion.initial_x(), maxiter=iterations)
     wall = time.perf_counter() - t0
     level = float(np.min(ob.load.evaluate(r.x, grad=False).af / p.T_n_h))
-    return rows, _FORTRAN[0] / max(1, r.iterations), wall, level, r.iterations
+    return rows, fortran[0] / max(1, r.iterations), wall, level, r.iterations
 
 
 def main(argv=None) -> int:
@@ -73,7 +61,6 @@ def main(argv=None) -> int:
     ap.add_argument("--iterations", type=int, default=150)
     ap.add_argument("--out", default=None)
     args = ap.parse_args(argv)
-    slsqp_py.slsqp = _timed
     lines = ["| t_f | m | linear rows (all / kept) | SLSQP's own ms per iteration (all / kept) "
              "| ratio | iterations | wall s (all / kept) | level difference |",
              "|---:|---:|---|---|---:|---|---|---:|"]
