@@ -18,7 +18,6 @@ import sys
 import time
 from pathlib import Path
 
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
@@ -32,6 +31,8 @@ from record import append  # noqa: E402
 
 CASES = (("panda_1p5kg_auto.yaml", 2.0), ("panda_1p5kg_auto.yaml", 5.0),
          ("ur5_4kg_auto.yaml", 2.0))
+
+
 def _one(p, motion, iterations, joints=None):
     ob = Shortest(LoadModel(p.robot, motion, p.dt_s), p.T_n_h, p.safeguards)
     if joints is not None:

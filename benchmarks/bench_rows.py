@@ -33,6 +33,8 @@ from fortran_time import fortran_seconds  # noqa: E402
 from record import append  # noqa: E402
 
 STUDY = ROOT / "tests" / "studies" / "panda_1p5kg_auto.yaml"
+
+
 @contextlib.contextmanager
 def every_row():
     """Every acceleration and jerk row, implied or not (the solver before this change)."""
