@@ -14,8 +14,10 @@ $(STAMP): pyproject.toml
 	PYTHONWARNINGS=ignore::UserWarning $(PY) -m pip install -q -e '.[test]'
 	touch $(STAMP)
 
+# one test process per core (pytest-xdist); the tests that share a session's run are kept in
+# one process (tests/conftest.py), so no run is made twice
 test: install
-	$(PY) -m pytest -m "not slow" --durations=15
+	$(PY) -m pytest -m "not slow" -n $(JOBS) --dist loadgroup --durations=15
 
 test-all: install
 	$(PY) -m pytest --durations=15

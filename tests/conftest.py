@@ -51,6 +51,18 @@ def _command(study: str, out: Path, times: str) -> list[str]:
             times, "--jobs", "2", "--objective", "both"]
 
 
+SHARED_RUNS = ("shipped_run", "planar2_run")  # session fixtures that each make a run
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under ``-n N --dist loadgroup`` (make test) the tests that read one session run go to
+    one process: a session fixture is made once per process, and each of these is a run."""
+    for item in items:
+        for name in SHARED_RUNS:
+            if name in getattr(item, "fixturenames", ()):
+                item.add_marker(pytest.mark.xdist_group(name))
+
+
 def pytest_collection_finish(session):
     for study, (times, wanted) in BACKGROUND.items():
         if any(wanted(item) for item in session.items):
