@@ -113,13 +113,21 @@ def bundle_of(study, study_path, study_bytes: bytes | None = None) -> Bundle:
 
 
 _MATERIALISED: dict[str, Path] = {}  # digest -> folder, per worker process
+_PARENT: list[str | None] = [None]  # the folder the bundles go in (None: the system's temp)
+
+
+def place_under(folder: str | None) -> None:
+    """Write this process's bundles into ``folder``: a local pool's workers are given a folder
+    their run removes, because a worker the run kills (a stopped run) runs no exit function
+    (each stopped run left two folders in /tmp here before)."""
+    _PARENT[0] = folder
 
 
 def materialise(b: Bundle) -> Path:
     """The study's path in a folder holding the bundle's files (written once per process)."""
     root = _MATERIALISED.get(b.digest)
     if root is None:
-        root = Path(tempfile.mkdtemp(prefix="altplan-bundle-"))
+        root = Path(tempfile.mkdtemp(prefix="altplan-bundle-", dir=_PARENT[0]))
         # removed when the process ends: a pool worker's exit runs multiprocessing's exit
         # functions (atexit does not run there), the main process's run at interpreter exit;
         # without it every task process left its copy behind (1647 folders in /tmp here)

@@ -20,9 +20,13 @@ process group, and the driver, not each worker, decides what happens.
 
 from __future__ import annotations
 
+import shutil
 import signal
+import tempfile
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from contextlib import contextmanager
+
+from . import bundle
 
 
 class Stopped(Exception):
@@ -33,7 +37,8 @@ class Stopped(Exception):
         self.signum = signum
 
 
-def _worker_init() -> None:
+def _worker_init(bundles: str) -> None:
+    bundle.place_under(bundles)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
@@ -55,7 +60,11 @@ class Workers:
     """A process pool whose processes die with the run (``with Workers(n) as w: ...``)."""
 
     def __init__(self, jobs: int):
-        self.pool = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init)
+        # the workers' study files, removed by the run however it ends (a killed worker
+        # cannot remove its own)
+        self.bundles = tempfile.mkdtemp(prefix="altplan-run-")
+        self.pool = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init,
+                                        initargs=(self.bundles,))
         self.slots = jobs  # tasks that run at once
 
     def __enter__(self) -> "Workers":
@@ -77,10 +86,12 @@ class Workers:
         self.pool.shutdown(wait=False, cancel_futures=True)
         for p in procs:
             p.join(timeout=5)
+        shutil.rmtree(self.bundles, ignore_errors=True)
 
     def __exit__(self, exc_type, exc, tb) -> None:
         if exc_type is None:
             self.pool.shutdown(wait=True)
+            shutil.rmtree(self.bundles, ignore_errors=True)
         else:
             self.stop()
 

@@ -132,13 +132,18 @@ def _numbers(doc: dict) -> list:
 
 def test_a_search_stopped_in_its_refinement_resumes_to_the_same_cases(searched, tmp_path):
     """SIGTERM once the bisection has begun (1 worker), --resume with 2: the cases, bounds and
-    recommendation of the uninterrupted 2-worker run."""
+    recommendation of the uninterrupted 2-worker run; the killed worker's study files are
+    removed too (the run's temporary folders are looked for in a TMPDIR of the test's own)."""
+    import os
     import signal
 
     _, ref, _ = searched
-    out = tmp_path / "out"
+    out, tmp = tmp_path / "out", tmp_path / "tmp"
+    tmp.mkdir()
+    env = {**os.environ, "TMPDIR": str(tmp)}
     cmd = [sys.executable, "-m", "altplan.cli", "run", STUDY, "-o", str(out), "--no-pdf"]
-    run = subprocess.Popen(cmd + ["--jobs", "1"], cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    run = subprocess.Popen(cmd + ["--jobs", "1"], cwd=ROOT, stderr=subprocess.PIPE, text=True,
+                           env=env)
     first_round = 5 * 2 * 2  # coarse cycle times x series x objectives
     for line in run.stderr:
         if line.startswith(f"[{first_round + 1}/"):  # a bisected cycle time is done
@@ -146,9 +151,11 @@ def test_a_search_stopped_in_its_refinement_resumes_to_the_same_cases(searched, 
     run.send_signal(signal.SIGTERM)
     assert run.wait(timeout=10) == 128 + signal.SIGTERM
     assert not out.exists()
+    assert sorted(p.name for p in tmp.glob("altplan-*")) == []
     done = subprocess.run(cmd + ["--jobs", "2", "--resume"], cwd=ROOT, capture_output=True,
-                          text=True, timeout=600)
+                          text=True, timeout=600, env=env)
     assert done.returncode in (0, 1) and "Traceback" not in done.stderr, done.stderr[-2000:]
+    assert sorted(p.name for p in tmp.glob("altplan-*")) == []
     doc = json.loads((out / "results.json").read_text())
     assert doc["provenance"]["solves_reused"] > first_round // 2
     assert _numbers(doc) == _numbers(ref)
