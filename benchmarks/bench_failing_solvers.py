@@ -11,7 +11,9 @@ swapped for the method under test:
 * ``slsqp_scaled``: every constraint row divided by its Jacobian row norm at the start, the
   objective by its gradient norm (constant scales: the same problem, equilibrated);
 * ``trust_constr``: SciPy's interior point with the exact Jacobians (BFGS Hessians);
-* ``ipopt`` / ``snopt``: Drake's, same exact Jacobians (``motion.drake_solvers``).
+* ``ipopt`` / ``snopt``: Drake's, same exact Jacobians (``motion.drake_solvers``);
+* ``casadi``: IPOPT with exact Hessians, the problem written in CasADi
+  (``benchmarks/casadi_nlp.py``; needs ``pip install casadi``).
 
 found = feasible at 1 ms and T_accel CV <= ``CV_TARGET`` (``motion.solver``). Every case has a
 wall budget (``--budget-s``, shared by its correction rounds). One JSON line per run:
@@ -46,7 +48,7 @@ from motion.objective import Equalize, Shortest  # noqa: E402
 from motion.solver import CV_TARGET, SolveResult  # noqa: E402
 
 STUDIES = ["ur5_4kg_auto", "ur10_10kg_auto", "panda_1p5kg_auto", "ur5_bare_auto"]
-METHODS = ("slsqp", "slsqp_scaled", "trust_constr", "ipopt", "snopt")
+METHODS = ("slsqp", "slsqp_scaled", "trust_constr", "ipopt", "snopt", "casadi")
 SLSQP = ms.solve  # the shipped driver, kept before any swap
 MARGIN_M = ClearanceGrid.ACTIVE_MARGIN_M
 MISS_FIX_M = 0.01  # "+fix": a larger 1 ms clearance deficit is not added to every pair
@@ -159,7 +161,16 @@ def _drake(name):
     return run
 
 
-SOLVE = {"slsqp": _slsqp, "slsqp_scaled": lambda o, x, **k: _slsqp(o, x, scaled=True, **k),
+def _casadi(objective, x0, *, maxiter=500, ftol=None):
+    """IPOPT with exact Hessians (``benchmarks/casadi_nlp.py``; no clearance rows in it)."""
+    left = Budget.left_s()
+    if left <= 0:
+        return _out_of_time(objective, objective.initial(x0), time.perf_counter(), 0)
+    from casadi_nlp import solve_casadi
+    return solve_casadi(objective, x0, maxiter=maxiter, wall_s=left)
+
+
+SOLVE = {"casadi": _casadi, "slsqp": _slsqp, "slsqp_scaled": lambda o, x, **k: _slsqp(o, x, scaled=True, **k),
          "trust_constr": _trust_constr, "ipopt": _drake("ipopt"), "snopt": _drake("snopt")}
 
 
