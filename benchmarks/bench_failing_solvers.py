@@ -48,7 +48,8 @@ from motion.objective import Equalize, Shortest  # noqa: E402
 from motion.solver import CV_TARGET, SolveResult  # noqa: E402
 
 STUDIES = ["ur5_4kg_auto", "ur10_10kg_auto", "panda_1p5kg_auto", "ur5_bare_auto"]
-METHODS = ("slsqp", "slsqp_scaled", "trust_constr", "ipopt", "snopt", "casadi")
+# the default set; ``casadi`` (CasADi is no dependency of the tool) only when asked for
+METHODS = ("slsqp", "slsqp_scaled", "trust_constr", "ipopt", "snopt")
 SLSQP = ms.solve  # the shipped driver, kept before any swap
 MARGIN_M = ClearanceGrid.ACTIVE_MARGIN_M
 MISS_FIX_M = 0.01  # "+fix": a larger 1 ms clearance deficit is not added to every pair
@@ -162,7 +163,11 @@ def _drake(name):
 
 
 def _casadi(objective, x0, *, maxiter=500, ftol=None):
-    """IPOPT with exact Hessians (``benchmarks/casadi_nlp.py``; no clearance rows in it)."""
+    """IPOPT with exact Hessians (``benchmarks/casadi_nlp.py``; clearance rows uncurved)."""
+    import importlib.util
+    if importlib.util.find_spec("casadi") is None:
+        print("--methods casadi: needs CasADi (pip install casadi)", file=sys.stderr)
+        raise SystemExit(2)
     left = Budget.left_s()
     if left <= 0:
         return _out_of_time(objective, objective.initial(x0), time.perf_counter(), 0)
