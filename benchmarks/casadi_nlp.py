@@ -26,6 +26,7 @@ import time
 
 import numpy as np
 
+from motion.objective import Shortest
 from motion.solver import SolveResult
 from motion.spatial import ad_matrix, adjoint, inverse
 
@@ -168,8 +169,7 @@ class CasadiProblem:
         lo += [-objective.c]
         hi += [objective.c]
         L = objective.tau_limit * np.ones(n)
-        name = type(objective).__name__
-        if name == "Shortest":
+        if isinstance(objective, Shortest):
             g += [ca.reshape(tau.T, -1, 1)]  # joint-major (i * K + k)
             lo += [np.repeat(-L, K)]
             hi += [np.repeat(L, K)]
@@ -208,7 +208,6 @@ class CasadiProblem:
         self.lbg, self.ubg = np.concatenate(lo), np.concatenate(hi)
         b = np.array(objective.bounds(), float)
         self.lbx, self.ubx = b[:, 0], b[:, 1]
-        self.rows = int(self.lbg.size)
 
     def solve(self, x0, maxiter: int = 500, wall_s: float = 60.0) -> SolveResult:
         ca, o = self.ca, self.o
