@@ -30,7 +30,7 @@ from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .solver import MAXITER, drake_checked
 from .testmode import (Design, Route, _found, _level, _with_totals, add_ranges, design,
-                       equalize_as_shortest, improve_from, range_starts)
+                       equalize_as_shortest, finish_shortest, improve_from, range_starts)
 from .trajectory import SplineMotion
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
@@ -105,6 +105,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
             if best is not None:  # also from the previous m's modes: the same curves here
                 improve_from(p, mo, d, _carried(best, best_motion, mo), cap)
                 _equalize_from(p, mo, d, best, best_motion, cap)
+            _finish(p, mo, d, cap)
         tried.append(_trial(m, d))
         gain = _gain(d, best)
         # nothing found anywhere: the highest m tried is shown (its ranges contain the lower
@@ -123,6 +124,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                    lazy=True)
         if not _all_found(best):
             _together(p, best_motion, best)
+        _finish(p, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
     equalize_as_shortest(best)  # after every m and route: a shortest mode is still searched
     best.m, best.m_tried = best_motion.m, tried
     # "initial" is the uniform motion of the m kept, as its CSV (altplan.tasks) shows: a mode
@@ -131,6 +133,14 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     af0 = p.verify(best_motion, best_motion.initial_x()).af
     best.cases = {k: replace(c, af_initial=af0) for k, c in best.cases.items()}
     return best, best_motion, tried
+
+
+def _finish(p: Problem, mo: SplineMotion, d: Design, cap: int) -> None:
+    """:func:`finish_shortest` at this m; an equalize mode not found yet is then also tried
+    from the shortest mode (an equal-life motion within every limit is a minimum of Eq. 16)."""
+    if (finish_shortest(p, mo, d, cap) and "equalize" in d.cases
+            and not _found(d.cases["equalize"])):
+        _equalize_route(p, mo, d, "the shortest test mode", d.cases["shortest"].x, cap)
 
 
 def _maxiter(m: int, sequence) -> int:

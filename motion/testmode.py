@@ -38,6 +38,12 @@ FALLBACK_FRACTIONS = (0.8, 0.6)
 FIRST_TRY_MAXITER = 70
 SPREAD_STARTS = 2  # seeded starts of the least-squares route, besides the uniform motion
 MAXMIN_KEPT = 3  # max-min results (best first) that go on to the equal-life solve
+# A shortest route that ended within every limit but short of equal life (its solve stopped on
+# the iteration limit) and no more than this far from it (CV of the test times at 1 ms) is
+# finished by one equalize solve from where it stopped (:func:`finish_shortest`). Robustness
+# seed 5, m = 31: such routes stopped at CV 0.06-1.9 % with mean AFs 1.3-2.9x those of the
+# equalize test modes that stood in for them (case08, case33).
+FINISH_CV = 0.05
 
 
 @dataclass
@@ -67,6 +73,17 @@ class Design:
     ranges: JointRanges | None = None
     m: int = 0  # control points of its motion when the tool chose them (0: the case's own)
     m_tried: list = field(default_factory=list)  # motion.control_points.Trial per m tried
+    # the best shortest route that stopped short of equal life (:func:`finish_shortest`):
+    # (route name, motion x, its lowest level 1 / h); None: none within FINISH_CV
+    unfinished: tuple | None = None
+
+    def note_unfinished(self, name: str, c: CaseResult) -> None:
+        """Remember route ``c`` if it is the best one so far that stopped within every limit
+        and within :data:`FINISH_CV` of equal life without reaching it."""
+        if _found(c) or not c.feasible or not c.t_accel_cv <= FINISH_CV:
+            return
+        if self.unfinished is None or _level(c) > self.unfinished[2]:
+            self.unfinished = (name, np.asarray(c.x, float), _level(c))
 
 
 def _motion(like: SplineMotion, t_f_s: float) -> SplineMotion:
@@ -174,7 +191,9 @@ def _maxmin_routes(p: Problem, motion, starts, kw):
 
 def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,
                     ranges: JointRanges | None = None, seed: int = 0, quick: bool = False,
-                    maxiter: int = MAXITER) -> tuple[CaseResult, list[Route], str]:
+                    maxiter: int = MAXITER, unfinished: "Design | None" = None
+                    ) -> tuple[CaseResult, list[Route], str]:
+    """``unfinished``: a design that remembers the best route short of equal life."""
     kw = dict(verify_drake=False, af_initial=equalized.af_initial, maxiter=maxiter)
     tried = [("the equalize optimum", p.optimize(motion, [Shortest], x0=equalized.x, **kw))]
     # Max-min starts: the uniform motion and the motion that maximises each joint. Paper robot,
@@ -199,6 +218,9 @@ def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,
         why = f"no route reached equal life; shown: the route from {name}, the closest (CV)"
     other = [c for n, c in tried if c is not best]
     relaxed_work = [replace(best, solve=r) for r in relaxed]  # their solver work counts too
+    if unfinished is not None:
+        for n, c in tried:
+            unfinished.note_unfinished(n, c)
     return replace(_with_totals(best, [c for _, c in tried] + relaxed_work),
                    alternatives=[float(np.mean(c.verification.af)) for c in other]), routes, why
 
@@ -227,7 +249,7 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
         starts = [motion.initial_x()] + ([eq.x] if eq.feasible else [])
         out.ranges = reachable(p, motion, starts, seed=seed, af_initial=af_initial)
     if "shortest" in objectives:
-        sh, routes, why = design_shortest(p, motion, eq, out.ranges, seed, quick, maxiter)
+        sh, routes, why = design_shortest(p, motion, eq, out.ranges, seed, quick, maxiter, out)
         out.cases["shortest"], out.routes["shortest"], out.chosen["shortest"] = sh, routes, why
         if not _found(eq) and _found(sh):  # an equal-life motion is a minimum of Eq. (16)
             polished = p.optimize(motion, [Equalize], x0=sh.x, verify_drake=False,
@@ -242,6 +264,7 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
         out.chosen["equalize"] = (f"kept the route from the {reached}" if _found(eq) and reached
                                   else "no route reached equal life; shown: the last attempt")
     if fallback:
+        finish_shortest(p, motion, out, maxiter)
         equalize_as_shortest(out, eq)
     out.cases = {name: drake_checked(p.robot, motion, c) for name, c in out.cases.items()}
     if out.ranges is not None:
@@ -268,6 +291,36 @@ def equalize_as_shortest(d: Design, eq: CaseResult | None = None) -> bool:
     d.chosen["shortest"] = ("no shortest route reached equal life; kept the equalize test mode "
                             "(an equal-life motion within every limit) as the shortest found")
     return True
+
+
+def finish_shortest(p: Problem, motion: SplineMotion, d: Design, maxiter: int = MAXITER) -> bool:
+    """The best shortest route that stopped short of equal life (``d.unfinished``), finished by
+    one equalize solve from where it stopped, kept as the shortest mode if that reaches equal
+    life at a higher common level than the mode found (or none was). SLSQP's ``Shortest`` creeps
+    at m = 31 (500 iterations of 0.1-0.7 s, the level still rising) while equalize from a motion
+    near equal life converges like a feasibility solve. Returns whether ``d`` changed."""
+    if "shortest" not in d.cases or d.unfinished is None:
+        return False
+    name, x0, level = d.unfinished
+    current = d.cases["shortest"]
+    if _found(current) and level <= _level(current) * (1 + 1e-6):
+        return False
+    d.unfinished = None  # finished once, whatever comes of it
+    c = p.optimize(motion, [Equalize], x0=x0, verify_drake=False,
+                   af_initial=current.af_initial, maxiter=maxiter)
+    c = replace(c, objective="shortest")
+    route = f"{name}, finished to equal life by equalize"
+    d.routes.setdefault("shortest", []).append(Route.of(route, c))
+    if d.ranges is not None and c.feasible:
+        d.ranges.add(c.x, c.verification.af)
+    if _found(c) and (not _found(current) or _level(c) > _level(current) * (1 + 1e-6)):
+        d.cases["shortest"] = drake_checked(p.robot, motion, _with_totals(c, [current, c]))
+        d.chosen["shortest"] = (f"kept the route from {route} (its shortest solve stopped "
+                                "within every limit, short of equal life): the largest common "
+                                "level of every route that reached equal life")
+        return True
+    d.cases["shortest"] = _with_totals(current, [current, c])  # the work counts either way
+    return False
 
 
 def improve_from(p: Problem, motion: SplineMotion, d: Design,
@@ -328,6 +381,7 @@ def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,
 def _keep_if_better(robot, motion, d: Design, name: str, c: CaseResult) -> bool:
     """Record route ``c`` of ``shortest``; keep it if it is found with a higher common level."""
     d.routes["shortest"].append(Route.of(name, c))
+    d.note_unfinished(name, c)
     if d.ranges is not None and c.feasible:
         d.ranges.add(c.x, c.verification.af)
     best = d.cases["shortest"]

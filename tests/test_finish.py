@@ -1,0 +1,78 @@
+"""A shortest route that stopped short of equal life is finished by one equalize solve
+(``motion.testmode.finish_shortest``, issue 15): SLSQP's ``Shortest`` at m = 31 often ends on
+its iteration limit within every limit and within a fraction of a percent of equal life, at a
+level well above the equalize mode that would otherwise stand in for it."""
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from altplan.plan import zero_failure_hours
+from altplan.study import build_robot, load_study, poses_rad
+from motion.objective import Safeguards
+from motion.problem import Problem
+from motion.testmode import FINISH_CV, Design, _found, _level, design, finish_shortest
+from motion.trajectory import SplineMotion
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def planar():
+    study = load_study(ROOT / "tests" / "studies" / "planar2.yaml")
+    q0, qf = poses_rad(study)
+    p = Problem(build_robot(study), zero_failure_hours(study), Safeguards(np.ones(2)), 0.01)
+    motion = SplineMotion(q0, qf, 1.0, 10, 3)
+    d = design(p, motion, ["equalize", "shortest"], ranges=False)
+    assert _found(d.cases["equalize"]) and _found(d.cases["shortest"])
+    return p, motion, d
+
+
+def _stopped(c, message="Iteration limit reached"):
+    """``c`` as a solve that stopped on its iteration limit (within every limit)."""
+    return replace(c, solve=replace(c.solve, converged=False, message=message))
+
+
+def test_a_stopped_route_near_equal_life_is_finished_and_kept(planar):
+    p, motion, d = planar
+    sh, eq = d.cases["shortest"], d.cases["equalize"]
+    stopped = _stopped(sh)
+    assert not _found(stopped) and stopped.feasible and stopped.t_accel_cv <= FINISH_CV
+    d2 = Design({"equalize": eq, "shortest": stopped}, {"shortest": []}, {})
+    d2.note_unfinished("max-min from the uniform motion", stopped)
+    assert d2.unfinished is not None
+    assert finish_shortest(p, motion, d2)
+    kept = d2.cases["shortest"]
+    assert _found(kept) and kept.objective == "shortest"
+    assert _level(kept) == pytest.approx(_level(sh), rel=1e-3)  # it was nearly there
+    assert d2.routes["shortest"][-1].name == ("max-min from the uniform motion, finished to "
+                                             "equal life by equalize")
+    assert "finished to equal life" in d2.chosen["shortest"]
+    assert d2.unfinished is None and not finish_shortest(p, motion, d2)  # once
+
+
+def test_only_routes_within_every_limit_and_near_equal_life_are_remembered(planar):
+    p, motion, d = planar
+    d2 = Design({"shortest": _stopped(d.cases["shortest"])}, {"shortest": []}, {})
+    uniform = replace(d.cases["shortest"], x=motion.initial_x(),
+                      verification=p.verify(motion, motion.initial_x()))
+    assert uniform.t_accel_cv > FINISH_CV
+    d2.note_unfinished("uniform", _stopped(uniform))
+    assert d2.unfinished is None
+    d2.note_unfinished("found", d.cases["shortest"])  # found: nothing to finish
+    assert d2.unfinished is None
+
+
+def test_a_found_mode_is_not_replaced_by_a_lower_one(planar):
+    p, motion, d = planar
+    sh = d.cases["shortest"]
+    d2 = Design({"shortest": sh}, {"shortest": []}, {})
+    lower = _stopped(d.cases["equalize"])
+    if _level(lower) >= _level(sh):
+        pytest.skip("the equalize mode is not below the shortest one here")
+    d2.note_unfinished("lower", lower)
+    assert d2.unfinished is not None
+    assert not finish_shortest(p, motion, d2)  # nothing to gain: no solve
+    assert d2.cases["shortest"] is sh and d2.routes["shortest"] == []
