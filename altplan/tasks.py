@@ -16,7 +16,8 @@ from motion.objective import Safeguards
 from motion.problem import Problem
 from motion.ranges import JointRanges, reach_joint, witnessed
 from motion.solver import sample_motion
-from motion.testmode import Design, add_ranges, design, improve_from, range_starts, seeded
+from motion.testmode import (Design, add_ranges, design, finish_shortest, improve_from,
+                             range_starts, seeded)
 from motion.trajectory import SplineMotion
 
 from .bundle import Bundle, materialise
@@ -122,6 +123,7 @@ def neighbour_task(bundle: Bundle, p: Point, d: Design, starts: list):
     motion = _kept(motion, d)
     starts = [(name, _as(motion, x)) for name, x in starts]
     changed = improve_from(prob, motion, d, starts)
+    changed |= finish_shortest(prob, motion, d)  # a route that stopped near equal life
     return TaskResult(d, changed=changed, files=csv_files(prob.robot, motion, d, ("shortest",))
                       if changed else {})
 
@@ -144,6 +146,7 @@ def bound_task(bundle: Bundle, p: Point, d: Design, ranges):
     _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
     motion = _kept(motion, d)
     changed = add_ranges(prob, motion, d, ranges=ranges)
+    changed |= finish_shortest(prob, motion, d)
     return TaskResult(d, changed=changed, files=csv_files(prob.robot, motion, d, ("shortest",))
                       if changed else {})
 

@@ -82,6 +82,15 @@ def _all_found(d: Design) -> bool:
     return all(_found(c) for c in d.cases.values())
 
 
+def _settled(d: Design) -> bool:
+    """Every objective found, and ``shortest`` not only by finishing a stopped route
+    (:func:`motion.testmode.finish_shortest`): such a design does not end the ladder, the next
+    m's full design still runs. Measured (robustness seed 5 case09, Panda 3.0 s): the finished
+    m = 10 mode ended the ladder after one climbing solve at 0.17x the level that the m = 17
+    design had found without it."""
+    return _all_found(d) and not d.finished_only
+
+
 def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None = None,
                 seed: int = 0, sequence=AUTO_CONTROL_POINTS) -> tuple[Design, SplineMotion, list[Trial]]:
     """The design of one case with m chosen along ``sequence``; returns the design kept, its
@@ -89,10 +98,11 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     computed once, at the m kept."""
     tried: list[Trial] = []
     best = best_motion = None
+    settled = False  # some m's design found every objective by its own routes
     for m in sequence:
         mo = motion.with_control_points(m)
         cap = _maxiter(m, sequence)
-        if best is not None and _all_found(best):
+        if settled and _all_found(best):
             if m > CLIMB_MAX_M:
                 break
             d, wall = _climb(p, best, best_motion, mo, cap)
@@ -107,13 +117,14 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 _equalize_from(p, mo, d, best, best_motion, cap)
             _finish(p, mo, d, cap)
         tried.append(_trial(m, d))
+        settled |= _settled(d)
         gain = _gain(d, best)
         # nothing found anywhere: the highest m tried is shown (its ranges contain the lower
         # m's motions, so "impossible" speaks for every m tried)
         if best is None or _better(d, best) or _score(d) == _score(best) == (0, 0.0):
             best, best_motion = d, mo
-        if _all_found(best) and ("shortest" not in best.cases
-                                 or (gain is not None and gain < MIN_GAIN)):
+        if settled and _all_found(best) and ("shortest" not in best.cases
+                                             or (gain is not None and gain < MIN_GAIN)):
             break
     if ranges or (ranges is None and "shortest" in objectives):
         # only what decides (motion.ranges.reachable, lazy): the bound, and for a case not

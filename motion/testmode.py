@@ -76,6 +76,9 @@ class Design:
     # the best shortest route that stopped short of equal life (:func:`finish_shortest`):
     # (route name, motion x, its lowest level 1 / h); None: none within FINISH_CV
     unfinished: tuple | None = None
+    # its shortest mode was found only by finishing such a route: the auto-m ladder then still
+    # runs the next m's full design (motion.control_points), as it would for a case not found
+    finished_only: bool = False
 
     def note_unfinished(self, name: str, c: CaseResult) -> None:
         """Remember route ``c`` if it is the best one so far that stopped within every limit
@@ -314,6 +317,7 @@ def finish_shortest(p: Problem, motion: SplineMotion, d: Design, maxiter: int = 
     if d.ranges is not None and c.feasible:
         d.ranges.add(c.x, c.verification.af)
     if _found(c) and (not _found(current) or _level(c) > _level(current) * (1 + 1e-6)):
+        d.finished_only = not _found(current)
         d.cases["shortest"] = drake_checked(p.robot, motion, _with_totals(c, [current, c]))
         d.chosen["shortest"] = (f"kept the route from {route} (its shortest solve stopped "
                                 "within every limit, short of equal life): the largest common "
@@ -386,6 +390,7 @@ def _keep_if_better(robot, motion, d: Design, name: str, c: CaseResult) -> bool:
         d.ranges.add(c.x, c.verification.af)
     best = d.cases["shortest"]
     if _found(c) and (not _found(best) or _level(c) > _level(best) * (1 + 1e-6)):
+        d.finished_only = False
         d.cases["shortest"] = drake_checked(robot, motion, _with_totals(c, [best, c]))
         d.chosen["shortest"] = (f"kept the route from {name}: the largest common level of "
                                 "every route that reached equal life")

@@ -11,6 +11,7 @@ import pytest
 
 from altplan.plan import zero_failure_hours
 from altplan.study import build_robot, load_study, poses_rad
+from motion.control_points import _settled
 from motion.objective import Safeguards
 from motion.problem import Problem
 from motion.testmode import FINISH_CV, Design, _found, _level, design, finish_shortest
@@ -50,7 +51,22 @@ def test_a_stopped_route_near_equal_life_is_finished_and_kept(planar):
     assert d2.routes["shortest"][-1].name == ("max-min from the uniform motion, finished to "
                                              "equal life by equalize")
     assert "finished to equal life" in d2.chosen["shortest"]
+    assert d2.finished_only  # found only by finishing: the auto-m ladder goes on
+    assert not _settled(d2)
     assert d2.unfinished is None and not finish_shortest(p, motion, d2)  # once
+
+
+def test_a_found_mode_beaten_by_a_finished_route_still_settles_the_ladder(planar):
+    p, motion, d = planar
+    sh, eq = d.cases["shortest"], d.cases["equalize"]
+    if _level(eq) >= _level(sh):
+        pytest.skip("the equalize mode is not below the shortest one here")
+    d2 = Design({"equalize": eq, "shortest": replace(eq, objective="shortest")},
+                {"shortest": []}, {})
+    d2.note_unfinished("the equalize optimum", _stopped(sh))
+    assert finish_shortest(p, motion, d2)
+    assert _level(d2.cases["shortest"]) > _level(eq)
+    assert not d2.finished_only and _settled(d2)  # a route of its own had found it
 
 
 def test_only_routes_within_every_limit_and_near_equal_life_are_remembered(planar):
