@@ -41,8 +41,9 @@ MAXMIN_KEPT = 3  # max-min results (best first) that go on to the equal-life sol
 # A shortest route that ended within every limit but short of equal life (its solve stopped on
 # the iteration limit) and no more than this far from it (CV of the test times at 1 ms) is
 # finished by one equalize solve from where it stopped (:func:`finish_shortest`). Robustness
-# seed 5, m = 31: such routes stopped at CV 0.06-1.9 % with mean AFs 1.3-2.9x those of the
-# equalize test modes that stood in for them (case08, case33).
+# seed 5, the 10 cases found at m = 31: 31 of their 70 shortest routes stopped so, at CV
+# 0.03-3.7 %; in 3 cases no route reached equal life and the equalize mode stood in at 1.3-2.9x
+# lower mean AF. Finished, 27 paired reruns gave 1.03-2.44x higher levels in 7, lower in none.
 FINISH_CV = 0.05
 
 
