@@ -309,23 +309,15 @@ def finish_shortest(p: Problem, motion: SplineMotion, d: Design, maxiter: int = 
     current = d.cases["shortest"]
     if _found(current) and level <= _level(current) * (1 + 1e-6):
         return False
-    d.unfinished = None  # finished once, whatever comes of it
     c = p.optimize(motion, [Equalize], x0=x0, verify_drake=False,
                    af_initial=current.af_initial, maxiter=maxiter)
     c = replace(c, objective="shortest")
-    route = f"{name}, finished to equal life by equalize"
-    d.routes.setdefault("shortest", []).append(Route.of(route, c))
-    if d.ranges is not None and c.feasible:
-        d.ranges.add(c.x, c.verification.af)
-    if _found(c) and (not _found(current) or _level(c) > _level(current) * (1 + 1e-6)):
+    changed = _keep_if_better(p.robot, motion, d, f"{name}, finished to equal life by equalize",
+                              c)
+    d.unfinished = None  # finished once, whatever came of it (its own result not again)
+    if changed:
         d.finished_only = not _found(current)
-        d.cases["shortest"] = drake_checked(p.robot, motion, _with_totals(c, [current, c]))
-        d.chosen["shortest"] = (f"kept the route from {route} (its shortest solve stopped "
-                                "within every limit, short of equal life): the largest common "
-                                "level of every route that reached equal life")
-        return True
-    d.cases["shortest"] = _with_totals(current, [current, c])  # the work counts either way
-    return False
+    return changed
 
 
 def improve_from(p: Problem, motion: SplineMotion, d: Design,
@@ -385,7 +377,7 @@ def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,
 
 def _keep_if_better(robot, motion, d: Design, name: str, c: CaseResult) -> bool:
     """Record route ``c`` of ``shortest``; keep it if it is found with a higher common level."""
-    d.routes["shortest"].append(Route.of(name, c))
+    d.routes.setdefault("shortest", []).append(Route.of(name, c))
     d.note_unfinished(name, c)
     if d.ranges is not None and c.feasible:
         d.ranges.add(c.x, c.verification.af)
