@@ -25,12 +25,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from .objective import Equalize, Shortest
+from .objective import Shortest
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .solver import MAXITER, drake_checked
 from .testmode import (Design, Route, _found, _level, _with_totals, add_ranges, design,
-                       equalize_as_shortest, finish_shortest, improve_from, range_starts)
+                       equalize_as_shortest, equalize_route, finish, improve_from,
+                       range_starts)
 from .trajectory import SplineMotion
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
@@ -115,7 +116,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
             if best is not None:  # also from the previous m's modes: the same curves here
                 improve_from(p, mo, d, _carried(best, best_motion, mo), cap)
                 _equalize_from(p, mo, d, best, best_motion, cap)
-            _finish(p, mo, d, cap)
+            finish(p, mo, d, cap)
         tried.append(_trial(m, d))
         settled |= _settled(d)
         gain = _gain(d, best)
@@ -135,7 +136,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                    lazy=True)
         if not _all_found(best):
             _together(p, best_motion, best)
-        _finish(p, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
+        finish(p, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
     equalize_as_shortest(best)  # after every m and route: a shortest mode is still searched
     best.m, best.m_tried = best_motion.m, tried
     # "initial" is the uniform motion of the m kept, as its CSV (altplan.tasks) shows: a mode
@@ -144,14 +145,6 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     af0 = p.verify(best_motion, best_motion.initial_x()).af
     best.cases = {k: replace(c, af_initial=af0) for k, c in best.cases.items()}
     return best, best_motion, tried
-
-
-def _finish(p: Problem, mo: SplineMotion, d: Design, cap: int) -> None:
-    """:func:`finish_shortest` at this m; an equalize mode not found yet is then also tried
-    from the shortest mode (an equal-life motion within every limit is a minimum of Eq. 16)."""
-    if (finish_shortest(p, mo, d, cap) and "equalize" in d.cases
-            and not _found(d.cases["equalize"])):
-        _equalize_route(p, mo, d, "the shortest test mode", d.cases["shortest"].x, cap)
 
 
 def _maxiter(m: int, sequence) -> int:
@@ -211,22 +204,8 @@ def _equalize_from(p: Problem, mo, d: Design, prev: Design, coarse: SplineMotion
     if "equalize" not in d.cases or _found(d.cases["equalize"]):
         return
     for name, x0 in _carried(prev, coarse, mo):
-        if _equalize_route(p, mo, d, name, x0, maxiter):
+        if equalize_route(p, mo, d, name, x0, maxiter):
             return
-
-
-def _equalize_route(p: Problem, mo, d: Design, name: str, x0, maxiter: int = MAXITER) -> bool:
-    """``equalize`` from ``x0``, recorded as route ``name``; kept if found (returned)."""
-    current = d.cases["equalize"]
-    c = p.optimize(mo, [Equalize], x0=x0, verify_drake=False, af_initial=current.af_initial,
-                   maxiter=maxiter)
-    d.routes.setdefault("equalize", []).append(Route.of(name, c))
-    if _found(c):
-        d.cases["equalize"] = drake_checked(p.robot, mo, _with_totals(c, [current, c]))
-        d.chosen["equalize"] = f"kept the route from {name}"
-        return True
-    d.cases["equalize"] = _with_totals(current, [current, c])  # the work counts either way
-    return False
 
 
 def _together(p: Problem, mo: SplineMotion, d: Design) -> None:
@@ -249,4 +228,4 @@ def _together(p: Problem, mo: SplineMotion, d: Design) -> None:
     if "shortest" in d.cases and not _found(d.cases["shortest"]):
         improve_from(p, mo, d, [(name, r.closest_x)])
     if "equalize" in d.cases and not _found(d.cases["equalize"]):
-        _equalize_route(p, mo, d, name, r.closest_x)
+        equalize_route(p, mo, d, name, r.closest_x)

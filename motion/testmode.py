@@ -268,7 +268,7 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
         out.chosen["equalize"] = (f"kept the route from the {reached}" if _found(eq) and reached
                                   else "no route reached equal life; shown: the last attempt")
     if fallback:
-        finish_shortest(p, motion, out, maxiter)
+        finish(p, motion, out, maxiter)
         equalize_as_shortest(out, eq)
     out.cases = {name: drake_checked(p.robot, motion, c) for name, c in out.cases.items()}
     if out.ranges is not None:
@@ -318,6 +318,31 @@ def finish_shortest(p: Problem, motion: SplineMotion, d: Design, maxiter: int = 
     if changed:
         d.finished_only = not _found(current)
     return changed
+
+
+def finish(p: Problem, motion: SplineMotion, d: Design, maxiter: int = MAXITER) -> bool:
+    """:func:`finish_shortest`; if that changed the shortest mode, an equalize mode not found
+    yet is then also tried from it (an equal-life motion within every limit is a minimum of
+    Eq. 16). Returns whether the shortest mode changed."""
+    if not finish_shortest(p, motion, d, maxiter):
+        return False
+    if "equalize" in d.cases and not _found(d.cases["equalize"]):
+        equalize_route(p, motion, d, "the shortest test mode", d.cases["shortest"].x, maxiter)
+    return True
+
+
+def equalize_route(p: Problem, mo, d: Design, name: str, x0, maxiter: int = MAXITER) -> bool:
+    """``equalize`` from ``x0``, recorded as route ``name``; kept if found (returned)."""
+    current = d.cases["equalize"]
+    c = p.optimize(mo, [Equalize], x0=x0, verify_drake=False, af_initial=current.af_initial,
+                   maxiter=maxiter)
+    d.routes.setdefault("equalize", []).append(Route.of(name, c))
+    if _found(c):
+        d.cases["equalize"] = drake_checked(p.robot, mo, _with_totals(c, [current, c]))
+        d.chosen["equalize"] = f"kept the route from {name}"
+        return True
+    d.cases["equalize"] = _with_totals(current, [current, c])  # the work counts either way
+    return False
 
 
 def improve_from(p: Problem, motion: SplineMotion, d: Design,

@@ -14,7 +14,8 @@ from altplan.study import build_robot, load_study, poses_rad
 from motion.control_points import _settled
 from motion.objective import Safeguards
 from motion.problem import Problem
-from motion.testmode import FINISH_CV, Design, _found, _level, design, finish_shortest
+from motion.testmode import (FINISH_CV, Design, _found, _level, design, finish,
+                             finish_shortest)
 from motion.trajectory import SplineMotion
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -92,3 +93,27 @@ def test_a_found_mode_is_not_replaced_by_a_lower_one(planar):
     assert d2.unfinished is not None
     assert not finish_shortest(p, motion, d2)  # nothing to gain: no solve
     assert d2.cases["shortest"] is sh and d2.routes["shortest"] == []
+
+
+def test_an_equalize_mode_not_found_is_tried_from_the_finished_shortest_mode(planar):
+    """The fixed-m path (``design``) and the auto-m ladder share :func:`finish`: a finished
+    shortest mode is also an equalize start (an equal-life motion is a minimum of Eq. 16)."""
+    p, motion, d = planar
+    sh, eq = d.cases["shortest"], d.cases["equalize"]
+    uniform = replace(eq, x=motion.initial_x(), verification=p.verify(motion, motion.initial_x()))
+    d2 = Design({"equalize": _stopped(uniform), "shortest": _stopped(sh)},
+                {"shortest": [], "equalize": []}, {})
+    d2.note_unfinished("max-min from the uniform motion", _stopped(sh))
+    assert not _found(d2.cases["equalize"])
+    assert finish(p, motion, d2)
+    assert _found(d2.cases["shortest"]) and _found(d2.cases["equalize"])
+    assert d2.routes["equalize"][-1].name == "the shortest test mode"
+    assert d2.chosen["equalize"] == "kept the route from the shortest test mode"
+
+
+def test_finish_tries_no_equalize_route_when_nothing_was_finished(planar):
+    p, motion, d = planar
+    eq = _stopped(d.cases["equalize"])
+    d2 = Design({"equalize": eq, "shortest": d.cases["shortest"]}, {"equalize": []}, {})
+    assert not finish(p, motion, d2)  # nothing remembered: no solve at all
+    assert d2.routes["equalize"] == [] and d2.cases["equalize"] is eq
