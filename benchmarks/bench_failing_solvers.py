@@ -13,7 +13,9 @@ swapped for the method under test:
 * ``trust_constr``: SciPy's interior point with the exact Jacobians (BFGS Hessians);
 * ``ipopt`` / ``snopt``: Drake's, same exact Jacobians (``motion.drake_solvers``);
 * ``casadi``: IPOPT with exact Hessians, the problem written in CasADi
-  (``benchmarks/casadi_nlp.py``; needs ``pip install casadi``).
+  (``benchmarks/casadi_nlp.py``; needs ``pip install casadi``);
+* ``sqp``: an SQP with a sparse elastic QP subproblem (``benchmarks/sqp_piqp.py``; needs
+  ``pip install piqp``).
 
 found = feasible at 1 ms and T_accel CV <= ``CV_TARGET`` (``motion.solver``). Every case has a
 wall budget (``--budget-s``, shared by its correction rounds). One JSON line per run:
@@ -48,7 +50,8 @@ from motion.objective import Equalize, Shortest  # noqa: E402
 from motion.solver import CV_TARGET, SolveResult  # noqa: E402
 
 STUDIES = ["ur5_4kg_auto", "ur10_10kg_auto", "panda_1p5kg_auto", "ur5_bare_auto"]
-# the default set; ``casadi`` (CasADi is no dependency of the tool) only when asked for
+# the default set; ``casadi`` and ``sqp`` (CasADi and PIQP are no dependencies of the tool)
+# only when asked for
 METHODS = ("slsqp", "slsqp_scaled", "trust_constr", "ipopt", "snopt")
 SLSQP = ms.solve  # the shipped driver, kept before any swap
 MARGIN_M = ClearanceGrid.ACTIVE_MARGIN_M
@@ -175,7 +178,20 @@ def _casadi(objective, x0, *, maxiter=500, ftol=None):
     return solve_casadi(objective, x0, maxiter=maxiter, wall_s=left)
 
 
-SOLVE = {"casadi": _casadi, "slsqp": _slsqp, "slsqp_scaled": lambda o, x, **k: _slsqp(o, x, scaled=True, **k),
+def _sqp(objective, x0, *, maxiter=500, ftol=None):
+    """Sl1QP with PIQP subproblems (``benchmarks/sqp_piqp.py``)."""
+    import importlib.util
+    if importlib.util.find_spec("piqp") is None:
+        print("--methods sqp: needs PIQP (pip install piqp)", file=sys.stderr)
+        raise SystemExit(2)
+    left = Budget.left_s()
+    if left <= 0:
+        return _out_of_time(objective, objective.initial(x0), time.perf_counter(), 0)
+    from sqp_piqp import solve_sqp
+    return solve_sqp(objective, x0, maxiter=maxiter, ftol=ftol, wall_s=left)
+
+
+SOLVE = {"casadi": _casadi, "sqp": _sqp, "slsqp": _slsqp, "slsqp_scaled": lambda o, x, **k: _slsqp(o, x, scaled=True, **k),
          "trust_constr": _trust_constr, "ipopt": _drake("ipopt"), "snopt": _drake("snopt")}
 
 
