@@ -201,7 +201,9 @@ class Driver:
             self.designs[p] = d
             if was_changed:
                 improved.add(p)
-                self.csv_from[p]["shortest"] = key
+            # a result kept by an older run has no ``csvs``: its CSV was the shortest one
+            for name in got.csvs or (("shortest",) if was_changed else ()):
+                self.csv_from[p][name] = key
             if was_changed or label == "bound":
                 r = self._record(p)
                 where = f" m = {p.m}" + (f" start {p.start}" if p.start else "")

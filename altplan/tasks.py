@@ -16,7 +16,7 @@ from motion.objective import Safeguards
 from motion.problem import Problem
 from motion.ranges import JointRanges, reach_joint, witnessed
 from motion.solver import sample_motion
-from motion.testmode import (Design, add_ranges, design, finish_shortest, improve_from,
+from motion.testmode import (Design, add_ranges, design, finish, improve_from,
                              range_starts, seeded)
 from motion.trajectory import SplineMotion
 
@@ -35,9 +35,10 @@ class TaskResult:
     the partial folder keeps the result with ``files`` emptied)."""
 
     design: Design | None = None
-    changed: bool = False
+    changed: bool = False  # a later pass raised the shortest mode
     ranges: JointRanges | None = None
     files: dict[str, bytes] = field(default_factory=dict)
+    csvs: tuple[str, ...] = ()  # what a later pass's ``files`` held (they are emptied)
 
 
 def safeguards(study: Study) -> Safeguards:
@@ -123,9 +124,7 @@ def neighbour_task(bundle: Bundle, p: Point, d: Design, starts: list):
     motion = _kept(motion, d)
     starts = [(name, _as(motion, x)) for name, x in starts]
     changed = improve_from(prob, motion, d, starts)
-    changed |= finish_shortest(prob, motion, d)  # a route that stopped near equal life
-    return TaskResult(d, changed=changed, files=csv_files(prob.robot, motion, d, ("shortest",))
-                      if changed else {})
+    return _finished(prob, motion, d, changed)
 
 
 def reach_task(bundle: Bundle, p: Point, d: Design, j: int, sense: float, base):
@@ -146,9 +145,20 @@ def bound_task(bundle: Bundle, p: Point, d: Design, ranges):
     _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
     motion = _kept(motion, d)
     changed = add_ranges(prob, motion, d, ranges=ranges)
-    changed |= finish_shortest(prob, motion, d)
-    return TaskResult(d, changed=changed, files=csv_files(prob.robot, motion, d, ("shortest",))
-                      if changed else {})
+    return _finished(prob, motion, d, changed)
+
+
+def _finished(prob: Problem, motion: SplineMotion, d: Design, changed: bool) -> TaskResult:
+    """A later pass's end: a shortest route that stopped near equal life finished, and an
+    equalize mode not found tried from it (:func:`motion.testmode.finish`); the CSVs of the
+    modes that changed."""
+    eq = d.cases.get("equalize")
+    changed |= finish(prob, motion, d)
+    names = ("shortest",) if changed else ()
+    if eq is not None and not np.array_equal(d.cases["equalize"].x, eq.x):
+        names += ("equalize",)
+    return TaskResult(d, changed=changed, files=csv_files(prob.robot, motion, d, names),
+                      csvs=names)
 
 
 def _as(motion: SplineMotion, x):

@@ -12,8 +12,8 @@ The method (Sl1QP, Fletcher): per iteration the QP
 
 (always feasible), a backtracking line search on the l1 merit ``f + sum_r mu_r |viol_r|``
 with Powell's per-row penalties ``mu_r`` above the QP's multipliers (SLSQP's rule), and a Powell-damped BFGS update of
-B on the Lagrangian's gradient. It stops as SLSQP does: objective change and constraint
-violation both below the objective's ``ftol``. Not the tool's solver: a benchmark method
+B on the Lagrangian's gradient. It stops when an accepted step changes the objective by less
+than its ``ftol`` (as SLSQP does) with the rows violated by less than ``FEAS_TOL`` in all. Not the tool's solver: a benchmark method
 (``bench_failing_solvers.py --methods sqp``; needs ``pip install piqp``).
 """
 
@@ -39,7 +39,6 @@ MU_MIN = 1e-3
 # moves a sample's speed through zero changed two level rows by 1.6e-5 (Panda, m = 10), so
 # near a kink the merit rejects every step and 1e-12 is never met (stalled at 2.3e-8).
 FEAS_TOL = 1e-7
-DEBUG = 0  # print every DEBUG-th iteration
 
 
 class _Rows:
@@ -177,10 +176,7 @@ def solve_sqp(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
         hist_f.append(f)
         hist_af.append(load.evaluate(objective.x_of(z), grad=False).af.tolist())
         viol = _violation(ce, ci)
-        if DEBUG and it % DEBUG == 0:
-            print(f"  it {it} f {f:.6g} viol {viol:.2e} alpha {alpha:.3g} |d| "
-                  f"{np.abs(d).max():.2e} D {D:.2e} {status}")
-        if df < acc and viol < FEAS_TOL:
+        if alpha >= MIN_STEP and df < acc and viol < FEAS_TOL:  # a failed search is no stop
             converged, message = True, "Optimization terminated successfully"
             break
         if done is not None and done(z):

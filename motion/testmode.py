@@ -90,6 +90,11 @@ class Design:
             self.unfinished = (name, np.asarray(c.x, float), _level(c))
 
 
+def _the(route: str) -> str:
+    """A route's name as the object of "from" (route names may start with "the")."""
+    return route if route.startswith("the ") else f"the {route}"
+
+
 def _motion(like: SplineMotion, t_f_s: float) -> SplineMotion:
     return SplineMotion(like.q0, like.qf, t_f_s, like.m, like.k)
 
@@ -244,8 +249,8 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
     """Test modes of one cycle time for the requested objectives (shortest needs equalize).
     Each joint's reachable AF range is computed when ``ranges`` is True, or when it is None and
     ``shortest`` is asked for; False skips it (a design search adds them later, where they
-    matter: :func:`add_ranges`). ``fallback``: :func:`equalize_as_shortest` at the end (an
-    auto-m design applies it after its last m instead)."""
+    matter: :func:`add_ranges`). ``fallback``: :func:`finish` and :func:`equalize_as_shortest`
+    at the end (an auto-m design applies them per m and after its last m instead)."""
     af_initial = p.verify(motion, motion.initial_x()).af  # once per cycle time
     eq, eq_routes = design_equalize(p, motion, af_initial, seed, quick, maxiter)
     out = Design({})
@@ -265,7 +270,7 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
     if "equalize" in objectives:
         out.cases["equalize"], out.routes["equalize"] = eq, eq_routes
         reached = next((r.name for r in eq_routes if r.equal and r.feasible), None)
-        out.chosen["equalize"] = (f"kept the route from the {reached}" if _found(eq) and reached
+        out.chosen["equalize"] = (f"kept the route from {_the(reached)}" if _found(eq) and reached
                                   else "no route reached equal life; shown: the last attempt")
     if fallback:
         finish(p, motion, out, maxiter)
@@ -327,7 +332,8 @@ def finish(p: Problem, motion: SplineMotion, d: Design, maxiter: int = MAXITER) 
     if not finish_shortest(p, motion, d, maxiter):
         return False
     if "equalize" in d.cases and not _found(d.cases["equalize"]):
-        equalize_route(p, motion, d, "the shortest test mode", d.cases["shortest"].x, maxiter)
+        equalize_route(p, motion, d, "the finished shortest test mode", d.cases["shortest"].x,
+                       maxiter)
     return True
 
 

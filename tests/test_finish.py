@@ -107,8 +107,8 @@ def test_an_equalize_mode_not_found_is_tried_from_the_finished_shortest_mode(pla
     assert not _found(d2.cases["equalize"])
     assert finish(p, motion, d2)
     assert _found(d2.cases["shortest"]) and _found(d2.cases["equalize"])
-    assert d2.routes["equalize"][-1].name == "the shortest test mode"
-    assert d2.chosen["equalize"] == "kept the route from the shortest test mode"
+    assert d2.routes["equalize"][-1].name == "the finished shortest test mode"
+    assert d2.chosen["equalize"] == "kept the route from the finished shortest test mode"
 
 
 def test_finish_tries_no_equalize_route_when_nothing_was_finished(planar):
@@ -117,3 +117,43 @@ def test_finish_tries_no_equalize_route_when_nothing_was_finished(planar):
     d2 = Design({"equalize": eq, "shortest": d.cases["shortest"]}, {"equalize": []}, {})
     assert not finish(p, motion, d2)  # nothing remembered: no solve at all
     assert d2.routes["equalize"] == [] and d2.cases["equalize"] is eq
+    # a route remembered but below the mode found: finish_shortest solves nothing, nor does
+    # the equalize route that would follow a finished mode
+    sh = d.cases["shortest"]
+    lower = _stopped(d.cases["equalize"])
+    if _level(lower) >= _level(sh):
+        pytest.skip("the equalize mode is not below the shortest one here")
+    d2.note_unfinished("lower", lower)
+    assert d2.unfinished is not None and not finish(p, motion, d2)
+    assert d2.routes["equalize"] == [] and d2.cases["equalize"] is eq
+
+
+def test_design_at_a_fixed_m_finishes_only_with_its_fallback(planar, monkeypatch):
+    """``design`` calls :func:`finish` (the fixed-m path); an auto-m design (``fallback=False``)
+    leaves it to the ladder."""
+    import motion.testmode as tm
+    p, motion, _ = planar
+    calls = []
+    monkeypatch.setattr(tm, "finish", lambda *a, **k: calls.append(a[2]) or False)
+    d = tm.design(p, motion, ["equalize", "shortest"], ranges=False)
+    assert calls == [d]
+    tm.design(p, motion, ["equalize", "shortest"], ranges=False, fallback=False)
+    assert len(calls) == 1
+
+
+def test_a_later_pass_returns_the_csvs_of_the_modes_it_finished(planar):
+    """A searched series' later passes (``altplan.tasks``) finish too: the shortest mode and
+    the equalize mode tried from it, each with its 1 ms CSV."""
+    from altplan.tasks import _finished
+    p, motion, d = planar
+    uniform = replace(d.cases["equalize"], x=motion.initial_x(),
+                      verification=p.verify(motion, motion.initial_x()))
+    d2 = Design({"equalize": _stopped(uniform), "shortest": _stopped(d.cases["shortest"])},
+                {"shortest": [], "equalize": []}, {})
+    d2.note_unfinished("max-min from the uniform motion", _stopped(d.cases["shortest"]))
+    got = _finished(p, motion, d2, False)
+    assert got.changed and got.csvs == ("shortest", "equalize")
+    assert set(got.files) == {"shortest", "equalize"}
+    assert _found(got.design.cases["equalize"])
+    nothing = _finished(p, motion, got.design, False)  # nothing left to finish
+    assert not nothing.changed and nothing.csvs == () and nothing.files == {}
