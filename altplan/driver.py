@@ -10,7 +10,7 @@ from dataclasses import dataclass, field, replace
 from enum import Enum
 
 from motion.ranges import merged
-from motion.testmode import Design
+from motion.modes import Design
 
 from . import results as res
 from . import search

@@ -25,7 +25,7 @@ from motion.control_points import AUTO_CONTROL_POINTS
 from motion.ranges import APART, JointRanges
 from motion.robot import RPM_TO_RAD_S
 from motion.solver import CV_TARGET, CaseResult
-from motion.testmode import Design
+from motion.modes import Design
 
 TIE_TOLERANCE = 0.005  # test hours within 0.5 % count as a tie -> the longer t_f wins
 # Fast-path (Pinocchio) torques against Drake's on the returned 1 ms trajectory: measured

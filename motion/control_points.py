@@ -29,9 +29,9 @@ from .objective import Shortest
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .solver import MAXITER, drake_checked
-from .testmode import (Design, Route, _found, _level, _with_totals, add_ranges, design,
-                       equalize_as_shortest, equalize_route, finish, improve_from,
-                       range_starts)
+from .modes import Design, Route, _found, _level, _with_totals
+from .testmode import (add_ranges, design, equalize_as_shortest, equalize_route, finish,
+                       improve_from, range_starts)
 from .trajectory import SplineMotion
 
 AUTO_CONTROL_POINTS = (10, 17, 31)

@@ -19,7 +19,7 @@ solve starts decides where it ends. Every route below is deterministic (seeded s
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
 
@@ -29,6 +29,9 @@ from .relaxations import MaxMin, Spread
 from .ranges import PERTURBED_STARTS, JointRanges, perturbed_starts, reachable
 from .robot import Robot
 from .load import LoadModel
+# Design and Route live in motion.modes; importing them here also keeps the partial results of
+# earlier runs (pickled as motion.testmode.Design) loadable by --resume
+from .modes import Design, Route, _found, _level, _the, _with_totals
 from .solver import MAXITER, CaseResult, drake_checked, solve
 from .trajectory import SplineMotion
 
@@ -38,85 +41,10 @@ FALLBACK_FRACTIONS = (0.8, 0.6)
 FIRST_TRY_MAXITER = 70
 SPREAD_STARTS = 2  # seeded starts of the least-squares route, besides the uniform motion
 MAXMIN_KEPT = 3  # max-min results (best first) that go on to the equal-life solve
-# A shortest route that ended within every limit but short of equal life (its solve stopped on
-# the iteration limit) and no more than this far from it (CV of the test times at 1 ms) is
-# finished by one equalize solve from where it stopped (:func:`finish_shortest`). Robustness
-# seed 5, the 10 cases found at m = 31: 31 of their 70 shortest routes stopped so, at CV
-# 0.03-3.7 %; in 3 cases no route reached equal life and the equalize mode stood in at 1.3-2.9x
-# lower mean AF. Finished, 27 paired reruns gave 1.03-2.44x higher levels in 7, lower in none.
-FINISH_CV = 0.05
-
-
-@dataclass
-class Route:
-    """One way tried to a test mode, and how it ended (for the report's route table)."""
-
-    name: str
-    equal: bool
-    feasible: bool
-    af_mean: float
-    t_accel_cv: float
-    message: str
-
-    @staticmethod
-    def of(name: str, c: CaseResult) -> "Route":
-        return Route(name, bool(c.converged_equal), bool(c.feasible),
-                     float(np.mean(c.verification.af)), float(c.t_accel_cv), c.solve.message)
-
-
-@dataclass
-class Design:
-    """The test modes of one cycle time, the routes tried and the joints' reachable ranges."""
-
-    cases: dict[str, CaseResult]
-    routes: dict[str, list[Route]] = field(default_factory=dict)
-    chosen: dict[str, str] = field(default_factory=dict)  # objective -> why this route
-    ranges: JointRanges | None = None
-    m: int = 0  # control points of its motion when the tool chose them (0: the case's own)
-    m_tried: list = field(default_factory=list)  # motion.control_points.Trial per m tried
-    # the best shortest route that stopped short of equal life (:func:`finish_shortest`):
-    # (route name, motion x, its lowest level 1 / h); None: none within FINISH_CV
-    unfinished: tuple | None = None
-    # its shortest mode was found only by finishing such a route: the auto-m ladder then still
-    # runs the next m's full design (motion.control_points), as it would for a case not found
-    finished_only: bool = False
-
-    def note_unfinished(self, name: str, c: CaseResult) -> None:
-        """Remember route ``c`` if it is the best one so far that stopped within every limit
-        and within :data:`FINISH_CV` of equal life without reaching it."""
-        if _found(c) or not c.feasible or not c.t_accel_cv <= FINISH_CV:
-            return
-        if self.unfinished is None or _level(c) > self.unfinished[2]:
-            self.unfinished = (name, np.asarray(c.x, float), _level(c))
-
-
-def _the(route: str) -> str:
-    """A route's name as the object of "from" (route names may start with "the")."""
-    return route if route.startswith("the ") else f"the {route}"
 
 
 def _motion(like: SplineMotion, t_f_s: float) -> SplineMotion:
     return SplineMotion(like.q0, like.qf, t_f_s, like.m, like.k)
-
-
-def _with_totals(chosen: CaseResult, attempts: list[CaseResult], note: str = "") -> CaseResult:
-    """The chosen result, with work counters and wall time summed over every attempt."""
-    s = chosen.solve
-    total = replace(s, message=s.message + note,
-                    iterations=sum(a.solve.iterations for a in attempts),
-                    nfev=sum(a.solve.nfev for a in attempts),
-                    njev=sum(a.solve.njev for a in attempts),
-                    wall_s=sum(a.solve.wall_s for a in attempts))
-    return replace(chosen, solve=total)
-
-
-def _found(c: CaseResult) -> bool:
-    return bool(c.converged_equal and c.feasible)
-
-
-def _level(c: CaseResult) -> float:
-    """Common level of an equal-life result: 1 / its longest accelerated test time."""
-    return float(np.min(np.asarray(c.verification.af) / c.T_n_h))
 
 
 def _spread_routes(p: Problem, motion, polish, seed, kw, seeded=True):

@@ -14,8 +14,8 @@ from altplan.study import build_robot, load_study, poses_rad
 from motion.control_points import _settled
 from motion.objective import Safeguards
 from motion.problem import Problem
-from motion.testmode import (FINISH_CV, Design, _found, _level, design, finish,
-                             finish_shortest)
+from motion.modes import FINISH_CV, Design, _found, _level
+from motion.testmode import design, finish, finish_shortest
 from motion.trajectory import SplineMotion
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -198,7 +198,7 @@ def test_iteration_limit_is_reported_not_hidden(paper):
 
 def test_non_converged_case_is_flagged_and_never_recommended(paper):
     from altplan.results import case_record, recommend
-    from motion.testmode import Design
+    from motion.modes import Design
 
     study, robot, _, _ = paper
     c = optimize(robot, _motion(paper, 2.0), [Equalize], 1.0, Safeguards(np.ones(6)),

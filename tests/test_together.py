@@ -139,7 +139,8 @@ def test_an_equalize_mode_found_stands_for_a_shortest_mode_not_found():
     from altplan.plan import zero_failure_hours
     from motion.objective import Safeguards
     from motion.problem import Problem
-    from motion.testmode import Design, _found, design, equalize_as_shortest
+    from motion.modes import Design, _found
+    from motion.testmode import design, equalize_as_shortest
     from motion.trajectory import SplineMotion
 
     study = load_study(ROOT / "tests" / "studies" / "planar2.yaml")
