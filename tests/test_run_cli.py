@@ -15,6 +15,7 @@ In-process ``altplan.cli.main`` is used for bad studies and for the failing-repo
 import copy
 import json
 import math
+import platform
 import re
 import subprocess
 import sys
@@ -225,6 +226,9 @@ def test_provenance_versions_of_numpy_scipy(both):
     assert v["numpy"] == np.__version__
     assert v["scipy"] == version("scipy")
     assert v["python"] == ".".join(map(str, sys.version_info[:3]))
+    # the fast path's and the clearance's libraries, and the SIMD level rounding depends on
+    assert v["pin"] == version("pin") and v["coal"] == version("coal")
+    assert v["cpu"].startswith(platform.machine() + " ") and len(v["cpu"].split()) == 2
 
 
 def test_cycles_never_stop_short(both):
