@@ -165,30 +165,27 @@ def _drake(name):
     return run
 
 
-def _casadi(objective, x0, *, maxiter=500, ftol=None):
-    """IPOPT with exact Hessians (``benchmarks/casadi_nlp.py``; clearance rows uncurved)."""
-    import importlib.util
-    if importlib.util.find_spec("casadi") is None:
-        print("--methods casadi: needs CasADi (pip install casadi)", file=sys.stderr)
-        raise SystemExit(2)
-    left = Budget.left_s()
-    if left <= 0:
-        return _out_of_time(objective, objective.initial(x0), time.perf_counter(), 0)
-    from casadi_nlp import solve_casadi
-    return solve_casadi(objective, x0, maxiter=maxiter, wall_s=left)
+def _optional(method: str, package: str, module: str, function: str, ftol_too: bool = False):
+    """A method whose solver needs a package the tool does not depend on."""
+    def run(objective, x0, *, maxiter=500, ftol=None):
+        import importlib
+        import importlib.util
+        if importlib.util.find_spec(package) is None:
+            print(f"--methods {method}: needs {package} (pip install {package})", file=sys.stderr)
+            raise SystemExit(2)
+        left = Budget.left_s()
+        if left <= 0:
+            return _out_of_time(objective, objective.initial(x0), time.perf_counter(), 0)
+        kw = dict(ftol=ftol) if ftol_too else {}
+        return getattr(importlib.import_module(module), function)(
+            objective, x0, maxiter=maxiter, wall_s=left, **kw)
+    return run
 
 
-def _sqp(objective, x0, *, maxiter=500, ftol=None):
-    """Sl1QP with PIQP subproblems (``benchmarks/sqp_piqp.py``)."""
-    import importlib.util
-    if importlib.util.find_spec("piqp") is None:
-        print("--methods sqp: needs PIQP (pip install piqp)", file=sys.stderr)
-        raise SystemExit(2)
-    left = Budget.left_s()
-    if left <= 0:
-        return _out_of_time(objective, objective.initial(x0), time.perf_counter(), 0)
-    from sqp_piqp import solve_sqp
-    return solve_sqp(objective, x0, maxiter=maxiter, ftol=ftol, wall_s=left)
+# IPOPT with exact Hessians (benchmarks/casadi_nlp.py; clearance rows uncurved); Sl1QP with
+# PIQP subproblems (benchmarks/sqp_piqp.py)
+_casadi = _optional("casadi", "casadi", "casadi_nlp", "solve_casadi")
+_sqp = _optional("sqp", "piqp", "sqp_piqp", "solve_sqp", ftol_too=True)
 
 
 SOLVE = {"casadi": _casadi, "sqp": _sqp, "slsqp": _slsqp, "slsqp_scaled": lambda o, x, **k: _slsqp(o, x, scaled=True, **k),
