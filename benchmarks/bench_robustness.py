@@ -178,6 +178,8 @@ def _row(row: dict, out: Path, proc) -> dict:
 
 
 def summary(rows: list[dict]) -> list[str]:
+    if not rows:  # --finished before any case finished
+        return ["0 cases finished"]
     statuses = [r.get(o, "error") for r in rows for o in ("equalize", "shortest")]
     n = len(statuses)
     counts = {s: statuses.count(s) for s in ("found", "impossible", "not found", "error")}

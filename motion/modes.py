@@ -64,11 +64,6 @@ class Design:
             self.unfinished = (name, np.asarray(c.x, float), _level(c))
 
 
-def _the(route: str) -> str:
-    """A route's name as the object of "from" (route names may start with "the")."""
-    return route if route.startswith("the ") else f"the {route}"
-
-
 def _with_totals(chosen: CaseResult, attempts: list[CaseResult], note: str = "") -> CaseResult:
     """The chosen result, with work counters and wall time summed over every attempt."""
     s = chosen.solve

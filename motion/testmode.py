@@ -31,7 +31,7 @@ from .robot import Robot
 from .load import LoadModel
 # Design and Route live in motion.modes; importing them here also keeps the partial results of
 # earlier runs (pickled as motion.testmode.Design) loadable by --resume
-from .modes import Design, Route, _found, _level, _the, _with_totals
+from .modes import Design, Route, _found, _level, _with_totals
 from .solver import MAXITER, CaseResult, drake_checked, solve
 from .trajectory import SplineMotion
 
@@ -41,6 +41,11 @@ FALLBACK_FRACTIONS = (0.8, 0.6)
 FIRST_TRY_MAXITER = 70
 SPREAD_STARTS = 2  # seeded starts of the least-squares route, besides the uniform motion
 MAXMIN_KEPT = 3  # max-min results (best first) that go on to the equal-life solve
+
+
+def _the(route: str) -> str:
+    """A route's name as the object of "from" (route names may start with "the")."""
+    return route if route.startswith("the ") else f"the {route}"
 
 
 def _motion(like: SplineMotion, t_f_s: float) -> SplineMotion:
@@ -203,7 +208,9 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
     if fallback:
         finish(p, motion, out, maxiter)
         equalize_as_shortest(out, eq)
-    out.cases = {name: drake_checked(p.robot, motion, c) for name, c in out.cases.items()}
+    # Drake's check once per mode: a mode kept by finish already has it (NaN: not checked yet)
+    out.cases = {name: c if np.isfinite(c.verification.drake_max_rel_diff)
+                 else drake_checked(p.robot, motion, c) for name, c in out.cases.items()}
     if out.ranges is not None:
         for c in out.cases.values():
             if c.feasible:
