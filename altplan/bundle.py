@@ -19,6 +19,7 @@ import multiprocessing.util
 import os
 import re
 import shutil
+import sys
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -123,11 +124,25 @@ def place_under(folder: str | None) -> None:
     _PARENT[0] = folder
 
 
+def _parent() -> str | None:
+    """The folder for this process's bundles: the one :func:`place_under` gave, else a Dask
+    worker's own folder, which Dask removes when the worker closes and purges when a killed
+    worker left it (the finaliser below does not run in a worker its nanny ends: each slow
+    Dask test left a copy of the paper study in /tmp), else the system's temp."""
+    if _PARENT[0] is None and "distributed" in sys.modules:
+        from distributed import get_worker
+        try:
+            return get_worker().local_directory
+        except ValueError:  # not in a Dask worker
+            return None
+    return _PARENT[0]
+
+
 def materialise(b: Bundle) -> Path:
     """The study's path in a folder holding the bundle's files (written once per process)."""
     root = _MATERIALISED.get(b.digest)
     if root is None:
-        root = Path(tempfile.mkdtemp(prefix="altplan-bundle-", dir=_PARENT[0]))
+        root = Path(tempfile.mkdtemp(prefix="altplan-bundle-", dir=_parent()))
         # removed when the process ends: a pool worker's exit runs multiprocessing's exit
         # functions (atexit does not run there), the main process's run at interpreter exit;
         # without it every task process left its copy behind (1647 folders in /tmp here)

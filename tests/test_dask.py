@@ -26,7 +26,9 @@ def _free_port() -> int:
 def cluster(tmp_path):
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    scratch = tmp_path / "workers-tmp"  # the workers' temp: what they leave is seen below
+    scratch.mkdir()
+    env = {**os.environ, "PYTHONWARNINGS": "ignore", "TMPDIR": str(scratch)}
     logs = open(tmp_path / "dask.log", "w")
     procs = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port",
                                str(port), "--no-dashboard"], stdout=logs, stderr=logs, env=env)]
@@ -52,6 +54,8 @@ def cluster(tmp_path):
                 p.kill()
         logs.close()
         assert all(p.poll() is not None for p in procs)
+        # a worker its nanny ends runs no finaliser: its bundle copies must go with its folder
+        assert not list(scratch.glob("altplan-bundle-*")), sorted(scratch.iterdir())
 
 
 def _run(study, out, *extra):
