@@ -101,7 +101,10 @@ def _holdable(study_path: Path) -> bool:
 
 
 def draw(seed: int, count: int, folder: Path) -> list[dict]:
-    """``count`` random cases written as studies into ``folder``."""
+    """``count`` random cases written as studies into ``folder``. The robot is drawn first and
+    kept while its payload, poses and cycle time are redrawn: redrawing the robot too made a
+    robot's share follow how often its random poses pass (seeds 8 and 9, drawn so before
+    this change: Panda 30 and 27 of 40, UR5 7 and 5, UR10 3 and 8)."""
     rng = np.random.default_rng(seed)
     limits = {k: _limits(ROOT / "robots" / f) for k, (f, _, _) in ROBOTS.items()}
     cases, redrawn = [], 0
@@ -109,31 +112,32 @@ def draw(seed: int, count: int, folder: Path) -> list[dict]:
         key = str(rng.choice(list(ROBOTS)))
         file, flange, rated = ROBOTS[key]
         names, lo, hi = limits[key]
-        mass = float(rng.uniform(0.2, 1.0) * rated)
-        r, phi = float(rng.uniform(0.0, 0.15)), float(rng.uniform(0, 2 * np.pi))
-        edge, inertia = _block(rng, mass)
-        payload = {"parent_link": flange, "p_m": [0.0, 0.0, 0.0], "mass_kg": round(mass, 3),
-                   "com_m": [round(float(r * np.cos(phi)), 4), round(float(r * np.sin(phi)), 4),
-                             round(float(rng.uniform(0.02, 0.10)), 4)],
-                   "inertia_kgm2": inertia, "shape": {"box_m": edge}}
-        span = hi - lo
-        q0 = lo + span * rng.uniform(0.1, 0.9, lo.size)
-        qf = np.clip(q0 + np.radians(rng.uniform(-90, 90, lo.size)), lo + 0.1 * span,
-                     hi - 0.1 * span)
-        t_f = round(float(rng.uniform(1.5, 6.0)), 1)
         name = f"case{len(cases):02d}_{key}"
         path = folder / f"{name}.yaml"
-        path.write_text(yaml.safe_dump(_study(name, ROOT / "robots" / file, payload, names,
-                                              np.degrees(q0), np.degrees(qf), t_f),
-                                       sort_keys=False))
-        try:
-            ok = _holdable(path)
-        except StudyError:  # a pose in the floor or in the robot itself: a user picks another
-            ok = False
-        if not ok:
+        while True:
+            mass = float(rng.uniform(0.2, 1.0) * rated)
+            r, phi = float(rng.uniform(0.0, 0.15)), float(rng.uniform(0, 2 * np.pi))
+            edge, inertia = _block(rng, mass)
+            payload = {"parent_link": flange, "p_m": [0.0, 0.0, 0.0], "mass_kg": round(mass, 3),
+                       "com_m": [round(float(r * np.cos(phi)), 4),
+                                 round(float(r * np.sin(phi)), 4),
+                                 round(float(rng.uniform(0.02, 0.10)), 4)],
+                       "inertia_kgm2": inertia, "shape": {"box_m": edge}}
+            span = hi - lo
+            q0 = lo + span * rng.uniform(0.1, 0.9, lo.size)
+            qf = np.clip(q0 + np.radians(rng.uniform(-90, 90, lo.size)), lo + 0.1 * span,
+                         hi - 0.1 * span)
+            t_f = round(float(rng.uniform(1.5, 6.0)), 1)
+            path.write_text(yaml.safe_dump(_study(name, ROOT / "robots" / file, payload, names,
+                                                  np.degrees(q0), np.degrees(qf), t_f),
+                                           sort_keys=False))
+            try:
+                ok = _holdable(path)
+            except StudyError:  # a pose in the floor or in the robot itself: a user picks another
+                ok = False
+            if ok:
+                break
             redrawn += 1
-            path.unlink()
-            continue
         cases.append({"name": name, "robot": key, "mass_kg": round(mass, 2),
                       "offset_m": round(r, 3), "t_f_s": t_f, "study": str(path)})
     print(f"drew {count} cases (seed {seed}); {redrawn} draws redrawn (pose in collision or "
