@@ -25,13 +25,13 @@ import numpy as np
 
 from .objective import Equalize, Shortest
 from .problem import Problem
-from .relaxations import MaxMin, Spread
+from .relaxations import Band, MaxMin, Spread
 from .ranges import PERTURBED_STARTS, JointRanges, perturbed_starts, reachable
 from .robot import Robot
 from .load import LoadModel
 # Design and Route live in motion.modes; importing them here also keeps the partial results of
 # earlier runs (pickled as motion.testmode.Design) loadable by --resume
-from .modes import Design, Route, _found, _level, _with_totals
+from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals
 from .solver import MAXITER, CaseResult, drake_checked, solve
 from .trajectory import SplineMotion
 
@@ -118,17 +118,39 @@ def _maximisers(robot, ranges: JointRanges | None, seen: list) -> list[tuple[str
     return out
 
 
-def _maxmin_routes(p: Problem, motion, starts, kw):
-    """Max-min relaxations from ``starts``; the MAXMIN_KEPT best go on to ``Shortest``.
+def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0):
+    """Max-min relaxations from ``starts``; the MAXMIN_KEPT best go on to ``Shortest``, and a
+    route that failed far from equal life again through ``Band`` (:func:`_banded`) while its
+    relaxation's weakest joint is above ``floor``, the best common level found so far (1 / h).
     Returns the (name, result) routes and the relaxations' solver results (work counters)."""
     load = LoadModel(p.robot, motion, p.dt_s)
     T_n = p.T_n_h
     relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=200))
                for name, x0 in starts]
-    relaxed.sort(key=lambda nr: -float(np.min(load.evaluate(nr[1].x, grad=False).af / T_n)))
-    tried = [(name, p.optimize(motion, [Shortest], x0=r.x, **kw))
-             for name, r in relaxed[:MAXMIN_KEPT]]
+    weakest = {id(r): float(np.min(load.evaluate(r.x, grad=False).af / T_n)) for _, r in relaxed}
+    relaxed.sort(key=lambda nr: -weakest[id(nr[1])])
+    tried = []
+    for name, r in relaxed[:MAXMIN_KEPT]:
+        tried.append((name, p.optimize(motion, [Shortest], x0=r.x, **kw)))
+        if _banded(tried[-1][1]) and weakest[id(r)] > floor * (1 + 1e-6):
+            tried.append((f"{name}, through the narrowest band",
+                          p.optimize(motion, [Band, Shortest], x0=r.x, **kw)))
+        floor = max([floor] + [_level(c) for _, c in tried[-2:] if _found(c)])
     return tried, [r for _, r in relaxed]
+
+
+def _banded(c: CaseResult) -> bool:
+    """Whether a max-min route's equal-life solve failed far from equal life: it is then tried
+    again from the same relaxation through :class:`Band` first. A relaxation leaves the joints
+    above its weakest where they are, up to decades apart, and ``Shortest``'s equalities from
+    there can break SLSQP's subproblem. Robustness seed 10 case02 (UR5, 2.59 kg, 4.5 s, m = 17):
+    the uniform motion's relaxation had its weakest joint at 95 % of the bound and the others up
+    to 30x above; Shortest from it stopped "more than 3*n iterations in LSQ subproblem" at CV 1.6,
+    Band then Shortest reached equal life at 23 % of the bound, where the case's mode had 9 %.
+    A route that stopped near equal life (within :data:`FINISH_CV`) is not: the band narrows
+    the joints' spread, not a limit's overrun, and one within every limit is left to
+    :func:`finish_shortest`."""
+    return not _found(c) and not c.t_accel_cv <= FINISH_CV
 
 
 def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,
@@ -145,7 +167,8 @@ def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,
     # only the MAXMIN_KEPT best go on to the equal-life solve.
     starts = [("max-min from the uniform motion", motion.initial_x())] + _maximisers(
         p.robot, ranges, [motion.initial_x()])
-    more, relaxed = _maxmin_routes(p, motion, starts, kw)
+    more, relaxed = _maxmin_routes(p, motion, starts, kw,
+                                   max([0.0] + [_level(c) for _, c in tried if _found(c)]))
     tried += more
     if not any(_found(c) for _, c in tried):
         tried += list(_spread_routes(p, motion, Shortest, seed, kw, seeded=not quick))
@@ -332,7 +355,9 @@ def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,
     if "shortest" not in d.cases:
         return False
     kw = dict(verify_drake=False, af_initial=d.cases["shortest"].af_initial, maxiter=maxiter)
-    tried, relaxed = _maxmin_routes(p, motion, _maximisers(p.robot, d.ranges, modes), kw)
+    best = d.cases["shortest"]
+    tried, relaxed = _maxmin_routes(p, motion, _maximisers(p.robot, d.ranges, modes), kw,
+                                    _level(best) if _found(best) else 0.0)
     changed = False
     for name, c in tried:
         changed |= _keep_if_better(p.robot, motion, d, name, c)
