@@ -117,3 +117,32 @@ def planar2_run(tmp_path_factory):
                        cwd=ROOT, capture_output=True, text=True)
     assert (out / "results.json").is_file(), r.stderr[-2000:]
     return out, json.loads((out / "results.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def planar_design():
+    """The two-link arm at t_f = 1 s, m = 10: its problem, motion and found design (both
+    objectives, no ranges), for tests that build routes and results from it."""
+    import numpy as np
+
+    from altplan.plan import zero_failure_hours
+    from altplan.study import build_robot, load_study, poses_rad
+    from motion.modes import _found
+    from motion.objective import Safeguards
+    from motion.problem import Problem
+    from motion.testmode import design
+    from motion.trajectory import SplineMotion
+
+    study = load_study(ROOT / "tests" / "studies" / "planar2.yaml")
+    q0, qf = poses_rad(study)
+    p = Problem(build_robot(study), zero_failure_hours(study), Safeguards(np.ones(2)), 0.01)
+    motion = SplineMotion(q0, qf, 1.0, 10, 3)
+    d = design(p, motion, ["equalize", "shortest"], ranges=False)
+    assert _found(d.cases["equalize"]) and _found(d.cases["shortest"])
+    return p, motion, d
+
+
+def stopped(c, message="Iteration limit reached"):
+    """Result ``c`` as a solve that stopped on its iteration limit (within every limit)."""
+    from dataclasses import replace
+    return replace(c, solve=replace(c.solve, converged=False, message=message))

@@ -4,40 +4,22 @@ same relaxation through ``Band`` (``motion.testmode._banded``, issue 15)."""
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
 import pytest
+from conftest import stopped as _stopped
 
-from altplan.plan import zero_failure_hours
-from altplan.study import build_robot, load_study, poses_rad
 from altplan.tasks import _case
 from motion.load import LoadModel
 from motion.modes import FINISH_CV, _found, _level
-from motion.objective import Safeguards, Shortest
-from motion.problem import Problem
+from motion.objective import Shortest
 from motion.relaxations import Band, MaxMin
 from motion.solver import solve
-from motion.testmode import _banded, _maxmin_routes, design
-from motion.trajectory import SplineMotion
+from motion.testmode import _banded, _maxmin_routes
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.fixture(scope="module")
-def planar():
-    study = load_study(ROOT / "tests" / "studies" / "planar2.yaml")
-    q0, qf = poses_rad(study)
-    p = Problem(build_robot(study), zero_failure_hours(study), Safeguards(np.ones(2)), 0.01)
-    motion = SplineMotion(q0, qf, 1.0, 10, 3)
-    d = design(p, motion, ["equalize", "shortest"], ranges=False)
-    return p, motion, d
-
-
-def _stopped(c):
-    return replace(c, solve=replace(c.solve, converged=False, message="Iteration limit reached"))
-
-
-def test_only_a_route_that_failed_far_from_equal_life_is_banded(planar):
-    p, motion, d = planar
+def test_only_a_route_that_failed_far_from_equal_life_is_banded(planar_design):
+    p, motion, d = planar_design
     sh = d.cases["shortest"]
     assert _found(sh) and not _banded(sh)
     near = _stopped(sh)  # within every limit, at equal life: finish_shortest's, not the band's
@@ -63,8 +45,8 @@ class _Recorded:
         return self.failed if stages == [Shortest] else c
 
 
-def test_the_band_route_follows_a_failed_route_and_no_other(planar):
-    p, motion, d = planar
+def test_the_band_route_follows_a_failed_route_and_no_other(planar_design):
+    p, motion, d = planar_design
     kw = dict(verify_drake=False, af_initial=d.cases["shortest"].af_initial)
     starts = [("max-min from the uniform motion", motion.initial_x())]
     failed = replace(_stopped(d.cases["shortest"]), x=motion.initial_x(),

@@ -4,41 +4,18 @@ its iteration limit within every limit and within a fraction of a percent of equ
 level well above the equalize mode that would otherwise stand in for it."""
 
 from dataclasses import replace
-from pathlib import Path
 
-import numpy as np
 import pytest
+from conftest import stopped as _stopped
 
-from altplan.plan import zero_failure_hours
-from altplan.study import build_robot, load_study, poses_rad
 from motion.control_points import _settled
-from motion.objective import Safeguards
-from motion.problem import Problem
 from motion.modes import FINISH_CV, Design, _found, _level
-from motion.testmode import design, finish, finish_shortest
-from motion.trajectory import SplineMotion
-
-ROOT = Path(__file__).resolve().parents[1]
+from motion.testmode import finish, finish_shortest
 
 
-@pytest.fixture(scope="module")
-def planar():
-    study = load_study(ROOT / "tests" / "studies" / "planar2.yaml")
-    q0, qf = poses_rad(study)
-    p = Problem(build_robot(study), zero_failure_hours(study), Safeguards(np.ones(2)), 0.01)
-    motion = SplineMotion(q0, qf, 1.0, 10, 3)
-    d = design(p, motion, ["equalize", "shortest"], ranges=False)
-    assert _found(d.cases["equalize"]) and _found(d.cases["shortest"])
-    return p, motion, d
 
-
-def _stopped(c, message="Iteration limit reached"):
-    """``c`` as a solve that stopped on its iteration limit (within every limit)."""
-    return replace(c, solve=replace(c.solve, converged=False, message=message))
-
-
-def test_a_stopped_route_near_equal_life_is_finished_and_kept(planar):
-    p, motion, d = planar
+def test_a_stopped_route_near_equal_life_is_finished_and_kept(planar_design):
+    p, motion, d = planar_design
     sh, eq = d.cases["shortest"], d.cases["equalize"]
     stopped = _stopped(sh)
     assert not _found(stopped) and stopped.feasible and stopped.t_accel_cv <= FINISH_CV
@@ -57,8 +34,8 @@ def test_a_stopped_route_near_equal_life_is_finished_and_kept(planar):
     assert d2.unfinished is None and not finish_shortest(p, motion, d2)  # once
 
 
-def test_a_found_mode_beaten_by_a_finished_route_still_settles_the_ladder(planar):
-    p, motion, d = planar
+def test_a_found_mode_beaten_by_a_finished_route_still_settles_the_ladder(planar_design):
+    p, motion, d = planar_design
     sh, eq = d.cases["shortest"], d.cases["equalize"]
     if _level(eq) >= _level(sh):
         pytest.skip("the equalize mode is not below the shortest one here")
@@ -70,8 +47,8 @@ def test_a_found_mode_beaten_by_a_finished_route_still_settles_the_ladder(planar
     assert not d2.finished_only and _settled(d2)  # a route of its own had found it
 
 
-def test_only_routes_within_every_limit_and_near_equal_life_are_remembered(planar):
-    p, motion, d = planar
+def test_only_routes_within_every_limit_and_near_equal_life_are_remembered(planar_design):
+    p, motion, d = planar_design
     d2 = Design({"shortest": _stopped(d.cases["shortest"])}, {"shortest": []}, {})
     uniform = replace(d.cases["shortest"], x=motion.initial_x(),
                       verification=p.verify(motion, motion.initial_x()))
@@ -82,8 +59,8 @@ def test_only_routes_within_every_limit_and_near_equal_life_are_remembered(plana
     assert d2.unfinished is None
 
 
-def test_a_found_mode_is_not_replaced_by_a_lower_one(planar):
-    p, motion, d = planar
+def test_a_found_mode_is_not_replaced_by_a_lower_one(planar_design):
+    p, motion, d = planar_design
     sh = d.cases["shortest"]
     d2 = Design({"shortest": sh}, {"shortest": []}, {})
     lower = _stopped(d.cases["equalize"])
@@ -95,10 +72,10 @@ def test_a_found_mode_is_not_replaced_by_a_lower_one(planar):
     assert d2.cases["shortest"] is sh and d2.routes["shortest"] == []
 
 
-def test_an_equalize_mode_not_found_is_tried_from_the_finished_shortest_mode(planar):
+def test_an_equalize_mode_not_found_is_tried_from_the_finished_shortest_mode(planar_design):
     """The fixed-m path (``design``) and the auto-m ladder share :func:`finish`: a finished
     shortest mode is also an equalize start (an equal-life motion is a minimum of Eq. 16)."""
-    p, motion, d = planar
+    p, motion, d = planar_design
     sh, eq = d.cases["shortest"], d.cases["equalize"]
     uniform = replace(eq, x=motion.initial_x(), verification=p.verify(motion, motion.initial_x()))
     d2 = Design({"equalize": _stopped(uniform), "shortest": _stopped(sh)},
@@ -111,8 +88,8 @@ def test_an_equalize_mode_not_found_is_tried_from_the_finished_shortest_mode(pla
     assert d2.chosen["equalize"] == "kept the route from the finished shortest test mode"
 
 
-def test_finish_tries_no_equalize_route_when_nothing_was_finished(planar):
-    p, motion, d = planar
+def test_finish_tries_no_equalize_route_when_nothing_was_finished(planar_design):
+    p, motion, d = planar_design
     eq = _stopped(d.cases["equalize"])
     d2 = Design({"equalize": eq, "shortest": d.cases["shortest"]}, {"equalize": []}, {})
     assert not finish(p, motion, d2)  # nothing remembered: no solve at all
@@ -128,11 +105,11 @@ def test_finish_tries_no_equalize_route_when_nothing_was_finished(planar):
     assert d2.routes["equalize"] == [] and d2.cases["equalize"] is eq
 
 
-def test_design_at_a_fixed_m_finishes_only_with_its_fallback(planar, monkeypatch):
+def test_design_at_a_fixed_m_finishes_only_with_its_fallback(planar_design, monkeypatch):
     """``design`` calls :func:`finish` (the fixed-m path); an auto-m design (``fallback=False``)
     leaves it to the ladder."""
     import motion.testmode as tm
-    p, motion, _ = planar
+    p, motion, _ = planar_design
     calls = []
     monkeypatch.setattr(tm, "finish", lambda *a, **k: calls.append(a[2]) or False)
     d = tm.design(p, motion, ["equalize", "shortest"], ranges=False)
@@ -141,11 +118,11 @@ def test_design_at_a_fixed_m_finishes_only_with_its_fallback(planar, monkeypatch
     assert len(calls) == 1
 
 
-def test_a_later_pass_returns_the_csvs_of_the_modes_it_finished(planar):
+def test_a_later_pass_returns_the_csvs_of_the_modes_it_finished(planar_design):
     """A searched series' later passes (``altplan.tasks``) finish too: the shortest mode and
     the equalize mode tried from it, each with its 1 ms CSV."""
     from altplan.tasks import _finished
-    p, motion, d = planar
+    p, motion, d = planar_design
     uniform = replace(d.cases["equalize"], x=motion.initial_x(),
                       verification=p.verify(motion, motion.initial_x()))
     d2 = Design({"equalize": _stopped(uniform), "shortest": _stopped(d.cases["shortest"])},
