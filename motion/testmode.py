@@ -119,38 +119,43 @@ def _maximisers(robot, ranges: JointRanges | None, seen: list) -> list[tuple[str
 
 
 def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0):
-    """Max-min relaxations from ``starts``; the MAXMIN_KEPT best go on to ``Shortest``, and a
-    route that failed far from equal life again through ``Band`` (:func:`_banded`) while its
-    relaxation's weakest joint is above ``floor``, the best common level found so far (1 / h).
-    Returns the (name, result) routes and the relaxations' solver results (work counters)."""
+    """Max-min relaxations from ``starts``; the MAXMIN_KEPT best go on to ``Shortest``. Then a
+    route whose solve broke down far from equal life (:func:`_banded`) is tried again from its
+    relaxation through ``Band``, while that relaxation's weakest joint is above the best common
+    level found so far (``floor`` or a route's, 1 / h). Returns the (name, result) routes and
+    the relaxations' solver results (work counters)."""
     load = LoadModel(p.robot, motion, p.dt_s)
     T_n = p.T_n_h
     relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=200))
                for name, x0 in starts]
     weakest = {id(r): float(np.min(load.evaluate(r.x, grad=False).af / T_n)) for _, r in relaxed}
     relaxed.sort(key=lambda nr: -weakest[id(nr[1])])
-    tried = []
-    for name, r in relaxed[:MAXMIN_KEPT]:
-        tried.append((name, p.optimize(motion, [Shortest], x0=r.x, **kw)))
-        if _banded(tried[-1][1]) and weakest[id(r)] > floor * (1 + 1e-6):
-            tried.append((f"{name}, through the narrowest band",
-                          p.optimize(motion, [Band, Shortest], x0=r.x, **kw)))
-        floor = max([floor] + [_level(c) for _, c in tried[-2:] if _found(c)])
+    kept = relaxed[:MAXMIN_KEPT]
+    tried = [(name, p.optimize(motion, [Shortest], x0=r.x, **kw)) for name, r in kept]
+    floor = max([floor] + [_level(c) for _, c in tried if _found(c)])
+    for (name, r), (_, c) in zip(kept, list(tried)):
+        if _banded(c) and weakest[id(r)] > floor * (1 + 1e-6):
+            b = p.optimize(motion, [Band, Shortest], x0=r.x, **kw)
+            tried.append((f"{name}, through the narrowest band", b))
+            floor = max(floor, _level(b)) if _found(b) else floor
     return tried, [r for _, r in relaxed]
 
 
 def _banded(c: CaseResult) -> bool:
-    """Whether a max-min route's equal-life solve failed far from equal life: it is then tried
-    again from the same relaxation through :class:`Band` first. A relaxation leaves the joints
-    above its weakest where they are, up to decades apart, and ``Shortest``'s equalities from
-    there can break SLSQP's subproblem. Robustness seed 10 case02 (UR5, 2.59 kg, 4.5 s, m = 17):
-    the uniform motion's relaxation had its weakest joint at 95 % of the bound and the others up
-    to 30x above; Shortest from it stopped "more than 3*n iterations in LSQ subproblem" at CV 1.6,
-    Band then Shortest reached equal life at 23 % of the bound, where the case's mode had 9 %.
-    A route that stopped near equal life (within :data:`FINISH_CV`) is not: the band narrows
-    the joints' spread, not a limit's overrun, and one within every limit is left to
-    :func:`finish_shortest`."""
-    return not _found(c) and not c.t_accel_cv <= FINISH_CV
+    """Whether a max-min route's equal-life solve broke down far from equal life: SLSQP stopped
+    on its subproblem or line search (not on its iteration limit) more than :data:`FINISH_CV`
+    from equal life. A relaxation leaves the joints above its weakest where they are, up to
+    decades apart, and ``Shortest``'s equalities from there can break SLSQP's subproblem; the
+    band brings the joints together by inequalities first. Robustness seed 10 case02 (UR5,
+    2.59 kg, 4.5 s, m = 17): the uniform motion's relaxation had its weakest joint at 95 % of the
+    bound, the others up to 30x above; Shortest from it stopped "more than 3*n iterations in
+    LSQ subproblem" at CV 1.6, Band then Shortest reached equal life at 23 % of the bound, where
+    the case's mode had 9 %. Routes stopped by the iteration limit at CV 0.12-0.65 (six, in
+    seed 8 case00, seed 9 case03, seed 10 case02 and case07) gained nothing through the band
+    and added 12-100 % to their cases' solver evaluations, so they are not banded; one near
+    equal life is left to :func:`finish_shortest`."""
+    return (not _found(c) and not c.t_accel_cv <= FINISH_CV
+            and not c.solve.message.startswith("Iteration limit"))
 
 
 def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,

@@ -1,5 +1,5 @@
-"""A max-min route whose equal-life solve fails far from equal life is tried again from the
-same relaxation through ``Band`` (``motion.testmode._banded``, issue 15)."""
+"""A max-min route whose equal-life solve broke down far from equal life is tried again from
+the same relaxation through ``Band`` (``motion.testmode._banded``, issue 15)."""
 
 from dataclasses import replace
 from pathlib import Path
@@ -27,7 +27,9 @@ def test_only_a_route_that_failed_far_from_equal_life_is_banded(planar_design):
     over = replace(near, verification=replace(near.verification, violations=["torque J1"]))
     assert not _found(over) and not _banded(over)  # a limit overrun at equal life: no band
     far = replace(near, x=motion.initial_x(), verification=p.verify(motion, motion.initial_x()))
-    assert far.t_accel_cv > FINISH_CV and _banded(far)
+    assert far.t_accel_cv > FINISH_CV and not _banded(far)  # an iteration limit: no breakdown
+    broke = _stopped(far, "More than 3*n iterations in LSQ subproblem")
+    assert _banded(broke)
 
 
 class _Recorded:
@@ -49,8 +51,8 @@ def test_the_band_route_follows_a_failed_route_and_no_other(planar_design):
     p, motion, d = planar_design
     kw = dict(verify_drake=False, af_initial=d.cases["shortest"].af_initial)
     starts = [("max-min from the uniform motion", motion.initial_x())]
-    failed = replace(_stopped(d.cases["shortest"]), x=motion.initial_x(),
-                     verification=p.verify(motion, motion.initial_x()))
+    failed = replace(_stopped(d.cases["shortest"], "More than 3*n iterations in LSQ subproblem"),
+                     x=motion.initial_x(), verification=p.verify(motion, motion.initial_x()))
     rec = _Recorded(p, failed)
     tried, relaxed = _maxmin_routes(rec, motion, starts, kw)
     assert rec.calls == [["Shortest"], ["Band", "Shortest"]] and len(relaxed) == 1
