@@ -141,7 +141,7 @@ def _parent() -> str | None:
 def materialise(b: Bundle) -> Path:
     """The study's path in a folder holding the bundle's files (written once per process)."""
     root = _MATERIALISED.get(b.digest)
-    if root is None:
+    if root is None or not root.is_dir():  # gone with a closed Dask worker's folder: again
         root = Path(tempfile.mkdtemp(prefix="altplan-bundle-", dir=_parent()))
         # removed when the process ends: a pool worker's exit runs multiprocessing's exit
         # functions (atexit does not run there), the main process's run at interpreter exit;

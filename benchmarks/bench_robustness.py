@@ -51,6 +51,10 @@ ROBOTS = {  # robot file, flange link, rated payload [kg] (makers' data sheets)
     "panda": ("panda.yaml", "panda_hand_tcp", 3.0),
 }
 HOLD_FRACTION = 0.9  # a pose whose static torque exceeds this share of the cap is redrawn
+MAX_REDRAWS = 1000  # per case (seed 10: 126 redraws for 40 cases)
+# How the cases are drawn (f8dd145: the robot first); a --keep folder records it, and one drawn
+# otherwise is refused by --reuse and --finished (the same seed draws other cases there)
+DRAW = "robot first"
 
 
 def _block(rng, mass_kg: float) -> tuple[list[float], dict]:
@@ -114,7 +118,10 @@ def draw(seed: int, count: int, folder: Path) -> list[dict]:
         names, lo, hi = limits[key]
         name = f"case{len(cases):02d}_{key}"
         path = folder / f"{name}.yaml"
-        while True:
+        for attempt in range(MAX_REDRAWS + 1):
+            if attempt == MAX_REDRAWS:
+                raise SystemExit(f"{key}: no holdable pose clear of floor and self in "
+                                 f"{MAX_REDRAWS} draws: check robots/{file}")
             mass = float(rng.uniform(0.2, 1.0) * rated)
             r, phi = float(rng.uniform(0.0, 0.15)), float(rng.uniform(0, 2 * np.pi))
             edge, inertia = _block(rng, mass)
@@ -248,6 +255,13 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     folder = Path(a.keep) if a.keep else Path(tempfile.mkdtemp(prefix="altplan_robust_"))
     folder.mkdir(parents=True, exist_ok=True)
+    mark, drawn = folder / "draw.json", {"seed": a.seed, "draw": DRAW}
+    kept = json.loads(mark.read_text()) if mark.exists() else None
+    if kept != drawn and any(folder.glob("*_out")):
+        raise SystemExit(f"--keep {folder}: its cases were drawn "
+                         f"{kept or 'before f8dd145 (robot redrawn with the poses)'}, this bench "
+                         f"draws {drawn}: run the bench of the commit that drew them")
+    mark.write_text(json.dumps(drawn))
     # --finished draws into a folder of its own: the studies in --keep may be in use
     cases = draw(a.seed, a.cases, Path(tempfile.mkdtemp()) if a.finished else folder)
     if a.finished:

@@ -10,7 +10,8 @@ solve starts decides where it ends. Every route below is deterministic (seeded s
   time (an equal-life motion is a minimum of Eq. 16).
 * ``shortest`` keeps the largest common level among the routes that reach equal life: from the
   ``equalize`` optimum, the max-min relaxation from the uniform motion and from the motion that
-  maximises the weakest joint (:mod:`motion.ranges`), and :class:`Spread` starts. On the paper
+  maximises the weakest joint (:mod:`motion.ranges`; a max-min route that broke down far from
+  equal life again through :class:`Band`), and :class:`Spread` starts. On the paper
   robot no single route wins everywhere (t_f = 2 s: 0.235 from equalize, 0.213 via max-min; at
   5 s 0.018 and 0.139).
 * The per-joint ranges (:func:`motion.ranges.reachable`) are computed whenever ``shortest`` is
@@ -120,41 +121,47 @@ def _maximisers(robot, ranges: JointRanges | None, seen: list) -> list[tuple[str
 
 def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0):
     """Max-min relaxations from ``starts``; the MAXMIN_KEPT best go on to ``Shortest``. Then a
-    route whose solve broke down far from equal life (:func:`_banded`) is tried again from its
-    relaxation through ``Band``, while that relaxation's weakest joint is above the best common
-    level found so far (``floor`` or a route's, 1 / h). Returns the (name, result) routes and
-    the relaxations' solver results (work counters)."""
+    route whose solve broke down far from equal life (:func:`_broke_down`) is tried again from
+    its relaxation through ``Band``, while that relaxation's weakest joint is above the best
+    common level found so far (``floor`` or a route's, 1 / h). Returns the (name, result)
+    routes and the relaxations' solver results (work counters)."""
     load = LoadModel(p.robot, motion, p.dt_s)
     T_n = p.T_n_h
     relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=200))
                for name, x0 in starts]
-    weakest = {id(r): float(np.min(load.evaluate(r.x, grad=False).af / T_n)) for _, r in relaxed}
-    relaxed.sort(key=lambda nr: -weakest[id(nr[1])])
+    # each relaxation's weakest joint, 1 / h on the solve grid (a 1 ms level differs by ~0.1-0.3 %)
+    relaxed = sorted(((name, r, float(np.min(load.evaluate(r.x, grad=False).af / T_n)))
+                      for name, r in relaxed), key=lambda nrw: -nrw[2])
     kept = relaxed[:MAXMIN_KEPT]
-    tried = [(name, p.optimize(motion, [Shortest], x0=r.x, **kw)) for name, r in kept]
-    floor = max([floor] + [_level(c) for _, c in tried if _found(c)])
-    for (name, r), (_, c) in zip(kept, list(tried)):
-        if _banded(c) and weakest[id(r)] > floor * (1 + 1e-6):
-            b = p.optimize(motion, [Band, Shortest], x0=r.x, **kw)
-            tried.append((f"{name}, through the narrowest band", b))
-            floor = max(floor, _level(b)) if _found(b) else floor
-    return tried, [r for _, r in relaxed]
+    tried = [(name, p.optimize(motion, [Shortest], x0=r.x, **kw)) for name, r, _ in kept]
+    floor = max(floor, _best_level(c for _, c in tried))
+    for (name, r, weakest), (_, c) in zip(kept, tried[:len(kept)]):
+        if _broke_down(c) and weakest > floor * (1 + 1e-3):
+            tried.append((f"{name}, through the narrowest band",
+                          p.optimize(motion, [Band, Shortest], x0=r.x, **kw)))
+            floor = max(floor, _best_level([tried[-1][1]]))
+    return tried, [r for _, r, _ in relaxed]
 
 
-def _banded(c: CaseResult) -> bool:
-    """Whether a max-min route's equal-life solve broke down far from equal life: SLSQP stopped
-    on its subproblem or line search (not on its iteration limit) more than :data:`FINISH_CV`
-    from equal life. A relaxation leaves the joints above its weakest where they are, up to
-    decades apart, and ``Shortest``'s equalities from there can break SLSQP's subproblem; the
-    band brings the joints together by inequalities first. Robustness seed 10 case02 (UR5,
-    2.59 kg, 4.5 s, m = 17): the uniform motion's relaxation had its weakest joint at 95 % of the
-    bound, the others up to 30x above; Shortest from it stopped "more than 3*n iterations in
-    LSQ subproblem" at CV 1.6, Band then Shortest reached equal life at 23 % of the bound, where
-    the case's mode had 9 %. Routes stopped by the iteration limit at CV 0.12-0.65 (six, in
-    seed 8 case00, seed 9 case03, seed 10 case02 and case07) gained nothing through the band
-    and added 12-100 % to their cases' solver evaluations, so they are not banded; one near
-    equal life is left to :func:`finish_shortest`."""
-    return (not _found(c) and not c.t_accel_cv <= FINISH_CV
+def _best_level(results) -> float:
+    """The largest common level (1 / h) of the results that reached equal life; 0 if none."""
+    return max([0.0] + [_level(c) for c in results if _found(c)])
+
+
+def _broke_down(c: CaseResult) -> bool:
+    """Whether a max-min route's equal-life solve broke down far from equal life: SLSQP ended
+    unconverged on anything but its iteration limit (its subproblem or line search) more than
+    :data:`FINISH_CV` from equal life. A relaxation leaves the joints above its weakest where
+    they are, up to decades apart, and ``Shortest``'s equalities from there can break SLSQP's
+    subproblem; the band brings the joints together by inequalities first. Robustness seed 10
+    case02 (UR5, 2.59 kg, 4.5 s, m = 17): the uniform motion's relaxation had its weakest joint
+    at 95 % of the bound, the others up to 30x above; Shortest from it stopped "More than 3*n
+    iterations in LSQ subproblem" at CV 1.6, Band then Shortest reached equal life at 23 % of
+    the bound, where the case's mode had 9 %. Routes stopped by the iteration limit at CV
+    0.12-0.65 (six, in seed 8 case00, seed 9 case03, seed 10 case02 and case07) gained nothing
+    through the band and added 12-100 % to their cases' solver evaluations, so they are left as
+    they are; one near equal life is :func:`finish_shortest`'s."""
+    return (not _found(c) and not c.solve.converged and not c.t_accel_cv <= FINISH_CV
             and not c.solve.message.startswith("Iteration limit"))
 
 
@@ -172,8 +179,7 @@ def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,
     # only the MAXMIN_KEPT best go on to the equal-life solve.
     starts = [("max-min from the uniform motion", motion.initial_x())] + _maximisers(
         p.robot, ranges, [motion.initial_x()])
-    more, relaxed = _maxmin_routes(p, motion, starts, kw,
-                                   max([0.0] + [_level(c) for _, c in tried if _found(c)]))
+    more, relaxed = _maxmin_routes(p, motion, starts, kw, _best_level(c for _, c in tried))
     tried += more
     if not any(_found(c) for _, c in tried):
         tried += list(_spread_routes(p, motion, Shortest, seed, kw, seeded=not quick))
@@ -349,7 +355,8 @@ def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,
     """The joints' reachable ranges of a design found without them (the design search's best
     cycle times; ``ranges`` if they were computed elsewhere, e.g. one task per joint), and
     ``shortest`` tried again by max-min from the motions that maximise each joint (the routes
-    that won at 2 s on the paper robot). Returns whether ``shortest`` changed."""
+    that won at 2 s on the paper robot; :func:`_maxmin_routes`, with its band routes). Returns
+    whether ``shortest`` changed."""
     modes = range_starts(motion, d)[1:]
     d.ranges = ranges if ranges is not None else reachable(
         p, motion, range_starts(motion, d), seed=seed, minima=minima, perturbed=perturbed,
@@ -360,9 +367,8 @@ def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,
     if "shortest" not in d.cases:
         return False
     kw = dict(verify_drake=False, af_initial=d.cases["shortest"].af_initial, maxiter=maxiter)
-    best = d.cases["shortest"]
     tried, relaxed = _maxmin_routes(p, motion, _maximisers(p.robot, d.ranges, modes), kw,
-                                    _level(best) if _found(best) else 0.0)
+                                    _best_level([d.cases["shortest"]]))
     changed = False
     for name, c in tried:
         changed |= _keep_if_better(p.robot, motion, d, name, c)

@@ -1,9 +1,10 @@
 """A max-min route whose equal-life solve broke down far from equal life is tried again from
-the same relaxation through ``Band`` (``motion.testmode._banded``, issue 15)."""
+the same relaxation through ``Band`` (``motion.testmode._broke_down``, issue 15)."""
 
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import stopped as _stopped
 
@@ -13,38 +14,40 @@ from motion.modes import FINISH_CV, _found, _level
 from motion.objective import Shortest
 from motion.relaxations import Band, MaxMin
 from motion.solver import solve
-from motion.testmode import _banded, _maxmin_routes
+from motion.testmode import _broke_down, _maxmin_routes
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_only_a_route_that_failed_far_from_equal_life_is_banded(planar_design):
+def test_only_a_route_that_broke_down_far_from_equal_life_counts(planar_design):
     p, motion, d = planar_design
     sh = d.cases["shortest"]
-    assert _found(sh) and not _banded(sh)
+    assert _found(sh) and not _broke_down(sh)
     near = _stopped(sh)  # within every limit, at equal life: finish_shortest's, not the band's
-    assert near.feasible and near.t_accel_cv <= FINISH_CV and not _banded(near)
+    assert near.feasible and near.t_accel_cv <= FINISH_CV and not _broke_down(near)
     over = replace(near, verification=replace(near.verification, violations=["torque J1"]))
-    assert not _found(over) and not _banded(over)  # a limit overrun at equal life: no band
+    assert not _found(over) and not _broke_down(over)  # a limit overrun at equal life: no band
     far = replace(near, x=motion.initial_x(), verification=p.verify(motion, motion.initial_x()))
-    assert far.t_accel_cv > FINISH_CV and not _banded(far)  # an iteration limit: no breakdown
+    assert far.t_accel_cv > FINISH_CV and not _broke_down(far)  # an iteration limit: no breakdown
     broke = _stopped(far, "More than 3*n iterations in LSQ subproblem")
-    assert _banded(broke)
+    assert _broke_down(broke)
 
 
 class _Recorded:
-    """``p`` whose ``optimize`` records the stages it was given and fails the plain route."""
+    """``p`` whose ``optimize`` records the stages it was given and returns ``plain`` (in
+    turn) for each plain ``Shortest`` route; the band route is solved."""
 
-    def __init__(self, p, failed):
-        self.p, self.failed, self.calls = p, failed, []
+    def __init__(self, p, *plain):
+        self.p, self.plain, self.calls = p, list(plain), []
 
     def __getattr__(self, name):
         return getattr(self.p, name)
 
     def optimize(self, motion, stages, **kw):
         self.calls.append([s.__name__ for s in stages])
-        c = self.p.optimize(motion, stages, **kw)
-        return self.failed if stages == [Shortest] else c
+        if stages == [Shortest]:
+            return self.plain.pop(0)
+        return self.p.optimize(motion, stages, **kw)
 
 
 def test_the_band_route_follows_a_failed_route_and_no_other(planar_design):
@@ -66,6 +69,13 @@ def test_the_band_route_follows_a_failed_route_and_no_other(planar_design):
     above = _Recorded(p, failed)
     _maxmin_routes(above, motion, starts, kw, floor=10 * _level(d.cases["shortest"]))
     assert above.calls == [["Shortest"]]
+    # ... found by another plain route of the same call (the band routes come after them)
+    sh = d.cases["shortest"]
+    high = replace(sh, verification=replace(sh.verification, af=list(10 * np.asarray(
+        sh.verification.af))))
+    two = _Recorded(p, failed, high)
+    tried, _ = _maxmin_routes(two, motion, starts + [("a second start", motion.initial_x())], kw)
+    assert two.calls == [["Shortest"], ["Shortest"]] and len(tried) == 2
 
 
 @pytest.mark.slow  # a UR5 with collision geometry at m = 17: four solves
@@ -75,6 +85,8 @@ def test_the_band_reaches_equal_life_where_shortest_broke_down():
     relaxed = solve(MaxMin(load, p.T_n_h, p.safeguards), motion.initial_x(), maxiter=200)
     kw = dict(x0=relaxed.x, verify_drake=False)
     plain = p.optimize(motion, [Shortest], **kw)
-    assert _banded(plain)  # the failure the route is for: without it this test cannot pass
+    assert _broke_down(plain)  # the failure the route is for: without it this test cannot pass
     banded = p.optimize(motion, [Band, Shortest], **kw)
-    assert _found(banded) and _level(banded) > 0
+    # the case's shortest mode without the band route: 1.29e-7 / h (9 % of its bound); through
+    # the band 3.25e-7 (23 %)
+    assert _found(banded) and _level(banded) > 2 * 1.29e-7

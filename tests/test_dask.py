@@ -55,7 +55,7 @@ def cluster(tmp_path):
         logs.close()
         assert all(p.poll() is not None for p in procs)
         # a worker its nanny ends runs no finaliser: its bundle copies must go with its folder
-        assert not list(scratch.glob("altplan-bundle-*")), sorted(scratch.iterdir())
+        assert not list(scratch.rglob("altplan-bundle-*")), sorted(scratch.rglob("*"))
 
 
 def _run(study, out, *extra):

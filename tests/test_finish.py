@@ -13,7 +13,6 @@ from motion.modes import FINISH_CV, Design, _found, _level
 from motion.testmode import finish, finish_shortest
 
 
-
 def test_a_stopped_route_near_equal_life_is_finished_and_kept(planar_design):
     p, motion, d = planar_design
     sh, eq = d.cases["shortest"], d.cases["equalize"]
