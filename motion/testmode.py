@@ -119,12 +119,15 @@ def _maximisers(robot, ranges: JointRanges | None, seen: list) -> list[tuple[str
     return out
 
 
-def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0):
+def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0,
+                   ranges: JointRanges | None = None):
     """Max-min relaxations from ``starts``; the MAXMIN_KEPT best go on to ``Shortest``. Then a
     route whose solve broke down far from equal life (:func:`_broke_down`) is tried again from
     its relaxation through ``Band``, while that relaxation's weakest joint is above the best
-    common level found so far (``floor`` or a route's, 1 / h). Returns the (name, result)
-    routes and the relaxations' solver results (work counters)."""
+    common level found so far (``floor`` or a route's, 1 / h), unless ``ranges`` do not overlap
+    (no band can bring such joints together: the planar arm with a 100x elbow gearbox ran three
+    band routes for nothing). Returns the (name, result) routes and the relaxations' solver
+    results (work counters)."""
     load = LoadModel(p.robot, motion, p.dt_s)
     T_n = p.T_n_h
     relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=200))
@@ -135,8 +138,9 @@ def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0):
     kept = relaxed[:MAXMIN_KEPT]
     tried = [(name, p.optimize(motion, [Shortest], x0=r.x, **kw)) for name, r, _ in kept]
     floor = max(floor, _best_level(c for _, c in tried))
+    apart = ranges is not None and not ranges.overlap(T_n)[0]
     for (name, r, weakest), (_, c) in zip(kept, tried[:len(kept)]):
-        if _broke_down(c) and weakest > floor * (1 + 1e-3):
+        if not apart and _broke_down(c) and weakest > floor * (1 + 1e-3):
             tried.append((f"{name}, through the narrowest band",
                           p.optimize(motion, [Band, Shortest], x0=r.x, **kw)))
             floor = max(floor, _best_level([tried[-1][1]]))
@@ -179,7 +183,8 @@ def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,
     # only the MAXMIN_KEPT best go on to the equal-life solve.
     starts = [("max-min from the uniform motion", motion.initial_x())] + _maximisers(
         p.robot, ranges, [motion.initial_x()])
-    more, relaxed = _maxmin_routes(p, motion, starts, kw, _best_level(c for _, c in tried))
+    more, relaxed = _maxmin_routes(p, motion, starts, kw, _best_level(c for _, c in tried),
+                                   ranges)
     tried += more
     if not any(_found(c) for _, c in tried):
         tried += list(_spread_routes(p, motion, Shortest, seed, kw, seeded=not quick))
@@ -368,7 +373,7 @@ def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,
         return False
     kw = dict(verify_drake=False, af_initial=d.cases["shortest"].af_initial, maxiter=maxiter)
     tried, relaxed = _maxmin_routes(p, motion, _maximisers(p.robot, d.ranges, modes), kw,
-                                    _best_level([d.cases["shortest"]]))
+                                    _best_level([d.cases["shortest"]]), d.ranges)
     changed = False
     for name, c in tried:
         changed |= _keep_if_better(p.robot, motion, d, name, c)

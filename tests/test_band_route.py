@@ -12,6 +12,7 @@ from altplan.tasks import _case
 from motion.load import LoadModel
 from motion.modes import FINISH_CV, _found, _level
 from motion.objective import Shortest
+from motion.ranges import JointRanges
 from motion.relaxations import Band, MaxMin
 from motion.solver import solve
 from motion.testmode import _broke_down, _maxmin_routes
@@ -69,6 +70,10 @@ def test_the_band_route_follows_a_failed_route_and_no_other(planar_design):
     above = _Recorded(p, failed)
     _maxmin_routes(above, motion, starts, kw, floor=10 * _level(d.cases["shortest"]))
     assert above.calls == [["Shortest"]]
+    # ... or ranges that do not overlap: no band brings such joints together
+    apart = _Recorded(p, failed)
+    _maxmin_routes(apart, motion, starts, kw, ranges=JointRanges(np.ones(2), np.full(2, 1e-3)))
+    assert apart.calls == [["Shortest"]]
     # ... found by another plain route of the same call (the band routes come after them)
     sh = d.cases["shortest"]
     high = replace(sh, verification=replace(sh.verification, af=list(10 * np.asarray(
