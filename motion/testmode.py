@@ -132,14 +132,14 @@ def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0,
     T_n = p.T_n_h
     relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=200))
                for name, x0 in starts]
-    # each relaxation's weakest joint, 1 / h on the solve grid (a 1 ms level differs by ~0.1-0.3 %)
+    # each relaxation's weakest joint, 1 / h on the solve grid (1 ms levels differ by 0.1-0.3 %)
     relaxed = sorted(((name, r, float(np.min(load.evaluate(r.x, grad=False).af / T_n)))
                       for name, r in relaxed), key=lambda nrw: -nrw[2])
     kept = relaxed[:MAXMIN_KEPT]
     tried = [(name, p.optimize(motion, [Shortest], x0=r.x, **kw)) for name, r, _ in kept]
     floor = max(floor, _best_level(c for _, c in tried))
     apart = ranges is not None and not ranges.overlap(T_n)[0]
-    for (name, r, weakest), (_, c) in zip(kept, tried[:len(kept)]):
+    for (name, r, weakest), (_, c) in zip(kept, tried[:]):  # a copy: bands are appended
         if not apart and _broke_down(c) and weakest > floor * (1 + 1e-3):
             tried.append((f"{name}, through the narrowest band",
                           p.optimize(motion, [Band, Shortest], x0=r.x, **kw)))
