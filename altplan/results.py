@@ -116,7 +116,8 @@ def _apart_reason(ranges: JointRanges, T_n, names, j_hi: int) -> str:
             f"impossible)")
 
 
-def _with_m(name: str, status: str, reason: str, advice: list, d: Design):
+def _with_m(name: str, status: str, reason: str, advice: list, d: Design,
+            names: list[str] | None = None):
     """The reason and advice of a case whose m the tool chose: which m it was found at and
     what the others gave; a case not found was tried at every m, so more are not advised."""
     if not d.m_tried:
@@ -124,12 +125,16 @@ def _with_m(name: str, status: str, reason: str, advice: list, d: Design):
     others = [t for t in d.m_tried if t.m != d.m or name not in t.outcome]
     words = "; ".join(f"m = {t.m}: " + ("found" if t.outcome.get(name) == "found" else
                                        f"{t.outcome.get(name, 'not tried')}") for t in others)
+    at = f"m = {d.m}"
+    if getattr(d, "joint_m", None):  # one joint refined beyond the others (motion.refine)
+        fine = [n for n, m in zip(names or [], d.joint_m) if m == max(d.joint_m)]
+        at += f" for {', '.join(fine) or 'one joint'}, m = {min(d.joint_m)} for the others"
     if status == FOUND:
-        return f"{reason}; found at m = {d.m}" + (f" ({words})" if words else ""), advice
+        return f"{reason}; found at {at}" + (f" ({words})" if words else ""), advice
     tried = ", ".join(str(t.m) for t in d.m_tried)
     advice = [a.replace(", more control points", "") for a in advice
               if not a.startswith("more control points")]
-    return f"{reason} (tried m = {tried}; shown: m = {d.m})", advice
+    return f"{reason} (tried m = {tried}; shown: {at})", advice
 
 
 def _bound(ranges: JointRanges | None, T_n_h, names) -> dict | None:
@@ -166,13 +171,14 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
     af0 = np.asarray(c.af_initial)
     plan = tp.test_plan(c.T_n_h, af, c.t_f_s, study.reliability.duty_h_per_day)
     status, reason, advice = _status(c, design.ranges, names, bool(study.workcell.boxes))
-    reason, advice = _with_m(name, status, reason, advice, design)
+    reason, advice = _with_m(name, status, reason, advice, design, names)
     bound = _bound(design.ranges, c.T_n_h, names)
     level = float(np.min(af / c.T_n_h))
     return {
         "t_f_s": c.t_f_s, "objective": c.objective,
         "control_points": design.m or (None if point is None else point.m),
         "control_points_chosen": bool(design.m),
+        "control_points_per_joint": getattr(design, "joint_m", None),
         "control_points_tried": [{"m": t.m, "outcome": t.outcome, "level_per_h": t.level,
                                   "wall_s": round(t.wall_s, 3)} for t in design.m_tried],
         "start": 0 if point is None else point.start,

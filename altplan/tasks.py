@@ -95,6 +95,13 @@ def _kept(motion: SplineMotion, d: Design) -> SplineMotion:
     return motion.with_control_points(d.m) if d.m else motion
 
 
+def _refined(d: Design) -> bool:
+    """One joint of ``d`` at a finer m than the others (motion.refine): a later pass is not run
+    on it, as its solves would move every joint's fine control points (330 variables on a UR
+    instead of 190)."""
+    return bool(getattr(d, "joint_m", None))
+
+
 def design_case(study_path: str, t_f_s: float, objectives: list[str],
             control_points: int | None = None, ranges: bool = False) -> Design:
     """One cycle time's design from a study file (the benchmarks' entry point)."""
@@ -111,7 +118,7 @@ def design_task(bundle: Bundle, p: Point, objectives: list[str], ranges: bool | 
     _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
     d = _design(prob, motion, objectives, ranges, p.m == AUTO)
     kept = _kept(motion, d)
-    if starts:
+    if starts and not _refined(d):
         improve_from(prob, kept, d, [(name, _as(kept, x)) for name, x in starts])
     files = csv_files(prob.robot, kept, d, objectives)
     files["initial"] = csv_bytes(prob.robot, kept, kept.initial_x())  # the m kept
@@ -123,7 +130,7 @@ def neighbour_task(bundle: Bundle, p: Point, d: Design, starts: list):
     _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
     motion = _kept(motion, d)
     starts = [(name, _as(motion, x)) for name, x in starts]
-    changed = improve_from(prob, motion, d, starts)
+    changed = False if _refined(d) else improve_from(prob, motion, d, starts)
     return _finished(prob, motion, d, changed)
 
 
@@ -134,6 +141,8 @@ def reach_task(bundle: Bundle, p: Point, d: Design, j: int, sense: float, base):
     motion = _kept(motion, d)
     starts = range_starts(motion, d)
     ranges = copy.deepcopy(base) if base is not None else witnessed(prob, motion, starts)
+    if _refined(d):
+        return TaskResult(ranges=ranges)
     reach_joint(prob, motion, j, sense, starts, ranges,
                 af_initial=d.cases[next(iter(d.cases))].af_initial)
     return TaskResult(ranges=ranges)
@@ -144,7 +153,7 @@ def bound_task(bundle: Bundle, p: Point, d: Design, ranges):
     from the motions that maximise each joint (:func:`motion.testmode.add_ranges`)."""
     _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
     motion = _kept(motion, d)
-    changed = add_ranges(prob, motion, d, ranges=ranges)
+    changed = False if _refined(d) else add_ranges(prob, motion, d, ranges=ranges)
     return _finished(prob, motion, d, changed)
 
 

@@ -23,11 +23,13 @@ joints' ranges are computed once, at the m kept, from every motion met on the wa
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, replace
 
 from .objective import Shortest
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
+from .refine import refine_behind
 from .solver import MAXITER, drake_checked
 from .modes import Design, Route, _found, _level, _with_totals
 from .testmode import (add_ranges, design, equalize_as_shortest, equalize_route, finish,
@@ -58,11 +60,11 @@ class Trial:
     wall_s: float
 
 
-def _trial(m: int, d: Design) -> Trial:
+def _trial(m: int, d: Design, wall_s: float | None = None) -> Trial:
     outcome = {k: ("found" if _found(c) else _short(c.solve.message)) for k, c in d.cases.items()}
     sh = d.cases.get("shortest")
     level = _level(sh) if sh is not None and _found(sh) else None
-    wall = sum(c.solve.wall_s for c in d.cases.values())
+    wall = sum(c.solve.wall_s for c in d.cases.values()) if wall_s is None else wall_s
     return Trial(m, outcome, level, wall)
 
 
@@ -137,6 +139,12 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
         if not _all_found(best):
             _together(p, best_motion, best)
         finish(p, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
+        if not _all_found(best) and best_motion.m == sequence[-1]:
+            t0 = time.perf_counter()
+            fine = refine_behind(p, best_motion, best)
+            if fine is not None:
+                best_motion = fine
+                tried.append(_trial(fine.m, best, time.perf_counter() - t0))
     equalize_as_shortest(best)  # after every m and route: a shortest mode is still searched
     best.m, best.m_tried = best_motion.m, tried
     # "initial" is the uniform motion of the m kept, as its CSV (altplan.tasks) shows: a mode

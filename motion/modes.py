@@ -54,6 +54,8 @@ class Design:
     # its shortest mode was found only by finishing such a route: the auto-m ladder then still
     # runs the next m's full design (motion.control_points), as it would for a case not found
     finished_only: bool = False
+    # each joint's m when one joint was refined beyond the others (motion.refine); None: one m
+    joint_m: list | None = None
 
     def note_unfinished(self, name: str, c: CaseResult) -> None:
         """Remember route ``c`` if it is the best one so far that stopped within every limit

@@ -1,0 +1,112 @@
+"""The joint behind at a finer m: the last step of the auto-m ladder for a case not found.
+
+A case whose joints' ranges overlap but that no route brought to equal life at the ladder's
+last m (31) is most often held back by one joint: the closest motion found together has every
+joint at one level but that one below it (the wrist about the flange axis, loaded only by its
+block's inertia and CoM offset). Its AF grows with how often it can reverse within t_f, which
+its control points set, while the others' torques do not need finer curves. So that joint alone
+gets the finer m (59: 56 spans, nesting 28, so its m = 31 curve is an exact m = 59 one) and the
+others keep their m = 31 curves (:mod:`motion.subspace`: 190 variables on a UR, where every
+joint at m = 59 would be 330). From the closest motion found, :class:`Band` and then
+``Shortest`` over those variables, and ``Equalize`` from a shortest mode found.
+
+Measured (robustness seed 10 case11: UR5, 2.94 kg 0.8 cm off the flange axis, t_f = 1.9 s; not
+found at m = 10, 17, 31, the closest motion with wrist_3 1.42x below the others): the band
+with wrist_3 at m = 59 narrowed to 1.26x in 500 iterations, and ``Shortest`` from there reached
+equal life within every limit at 1 ms (993 iterations) at 82 % of the m = 31 bound.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from .modes import Design, Route, _found, _with_totals
+from .objective import Equalize, Shortest
+from .problem import Problem
+from .relaxations import Band, Reach
+from .solver import MAXITER, drake_checked
+from .subspace import JointControlPoints
+from .trajectory import SplineMotion
+
+REFINED_M = 59  # 56 spans: twice the 28 of m = 31, so m = 31 curves carry over exactly
+# The 1 ms torque correction of motion.solver.optimize settles in more rounds over restricted
+# curves (two-link arm, the shoulder refined from m = 10 to 17: 4 rounds left the elbow on its
+# coarse curve 0.35 % over its torque cap, 6 settled it; every joint at m = 17 took 2)
+ROUNDS = 6
+
+
+def behind(d: Design, T_n_h) -> int | None:
+    """The joint lowest in the closest motion found together, if the design is one to refine:
+    some objective not found, the ranges overlapping and not shown apart, a closest motion."""
+    r = d.ranges
+    if (r is None or r.closest_x is None or all(_found(c) for c in d.cases.values())
+            or not r.overlap(T_n_h)[0] or r.apart()):
+        return None
+    return int(np.argmin(np.asarray(r.closest_af) / np.asarray(T_n_h, float)))
+
+
+def refine_behind(p: Problem, mo: SplineMotion, d: Design, fine_m: int = REFINED_M,
+                  maxiter: int = MAXITER) -> SplineMotion | None:
+    """Try the objectives ``d`` has not found with the joint behind (:func:`behind`) at
+    ``fine_m`` and the others on their curves of ``mo``. Every mode of ``d`` and its ranges'
+    motions are carried to the finer motion, which is returned (None: nothing to refine, or
+    ``fine_m`` does not nest ``mo``'s knots); ``d.joint_m`` then says each joint's m. A
+    shortest mode found so has that joint's maximum searched again over the same variables, so
+    its bound is the finer parametrisation's."""
+    j = behind(d, p.T_n_h)
+    fine = mo.with_control_points(fine_m)
+    if j is None or fine_m <= mo.m or not fine.nests(mo):
+        return None
+    sub = JointControlPoints.of(fine, mo, [j])
+    _carry_design(coarse=mo, fine=fine, d=d)
+    kw = dict(verify_drake=False, maxiter=maxiter, max_rounds=ROUNDS)
+    name = f"the closest motion, {p.robot.joints[j].name} at m = {fine_m}"
+    x0 = d.ranges.closest_x
+    sh = d.cases.get("shortest")
+    if sh is not None and not _found(sh):
+        c = p.optimize(fine, [sub.stage(Band), sub.stage(Shortest)], x0=x0,
+                       af_initial=sh.af_initial, **kw)
+        if _keep(p, fine, d, "shortest", f"{name}, through the narrowest band", c):
+            x0, name = c.x, f"the shortest mode with {p.robot.joints[j].name} at m = {fine_m}"
+            for start in (d.ranges.hi_x[j], c.x):  # its bound over the same variables
+                r = p.optimize(fine, [sub.stage(Reach.of(j, 1.0))], x0=start,
+                               af_initial=sh.af_initial, **kw)
+                d.ranges.solves += 1
+                d.ranges.iterations += r.solve.iterations
+                d.ranges.wall_s += r.solve.wall_s
+                if r.feasible:
+                    d.ranges.add(r.x, r.verification.af)
+    eq = d.cases.get("equalize")
+    if eq is not None and not _found(eq):
+        c = p.optimize(fine, [sub.stage(Equalize)], x0=x0, af_initial=eq.af_initial, **kw)
+        _keep(p, fine, d, "equalize", name, c)
+    d.joint_m = sub.per_joint_m(mo.n)
+    return fine
+
+
+def _keep(p: Problem, fine: SplineMotion, d: Design, objective: str, name: str, c) -> bool:
+    """Record route ``c``; keep it as the mode of ``objective`` if it reached equal life."""
+    c = replace(c, objective=objective)
+    current = d.cases[objective]
+    d.routes.setdefault(objective, []).append(Route.of(name, c))
+    if c.feasible and d.ranges is not None:
+        d.ranges.add(c.x, c.verification.af)
+    if not _found(c):
+        d.cases[objective] = _with_totals(current, [current, c])  # the work counts either way
+        return False
+    d.cases[objective] = drake_checked(p.robot, fine, _with_totals(c, [current, c]))
+    d.chosen[objective] = f"kept the route from {name}"
+    d.finished_only = False
+    return True
+
+
+def _carry_design(*, coarse: SplineMotion, fine: SplineMotion, d: Design) -> None:
+    """``d``'s modes and its ranges' motions as motions of ``fine`` (the same curves)."""
+    d.cases = {k: replace(c, x=fine.carry(coarse, c.x)) for k, c in d.cases.items()}
+    r = d.ranges
+    r.lo_x = [None if x is None else fine.carry(coarse, x) for x in r.lo_x]
+    r.hi_x = [None if x is None else fine.carry(coarse, x) for x in r.hi_x]
+    r.closest_x = None if r.closest_x is None else fine.carry(coarse, r.closest_x)
+    d.unfinished = None  # a coarse route's motion: finish_shortest ran at the coarse m

@@ -1,0 +1,71 @@
+"""The joint behind at a finer m (motion.refine, issue 15): only for a design not found whose
+ranges overlap, and then over that joint's fine control points with the others' curves kept."""
+
+import copy
+
+import numpy as np
+from conftest import stopped
+
+from motion.modes import _found
+from motion.ranges import closest, witnessed
+from motion.refine import behind, refine_behind
+from motion.subspace import JointControlPoints
+
+
+def _not_found(p, motion, d):
+    """``d`` with its shortest mode as a stopped route, its ranges and closest motion."""
+    d = copy.deepcopy(d)
+    d.cases["shortest"] = stopped(d.cases["shortest"])
+    d.ranges = witnessed(p, motion, [motion.initial_x(), d.cases["equalize"].x])
+    closest(p, motion, [motion.initial_x()], d.ranges, maxiter=50)
+    return d
+
+
+def test_only_a_design_not_found_with_overlapping_ranges_is_refined(planar_design):
+    p, motion, d = planar_design
+    assert behind(d, p.T_n_h) is None  # no ranges
+    nf = _not_found(p, motion, d)
+    j = behind(nf, p.T_n_h)
+    a = np.asarray(nf.ranges.closest_af) / p.T_n_h
+    assert j == int(np.argmin(a))
+    found = copy.deepcopy(nf)
+    found.cases["shortest"] = d.cases["shortest"]
+    assert behind(found, p.T_n_h) is None  # every objective found
+    apart = copy.deepcopy(nf)
+    apart.ranges.lo[:] = 1e3 * apart.ranges.hi.max()  # ranges that do not overlap
+    assert behind(apart, p.T_n_h) is None
+    assert refine_behind(p, motion, copy.deepcopy(nf), fine_m=12) is None  # knots do not nest
+
+
+def test_the_joint_behind_alone_moves_on_the_finer_knots(planar_design):
+    p, motion, d = planar_design
+    nf = _not_found(p, motion, d)
+    j = behind(nf, p.T_n_h)
+    fine = refine_behind(p, motion, nf, fine_m=17, maxiter=200)
+    assert fine is not None and fine.m == 17
+    assert nf.joint_m == [17 if i == j else 10 for i in range(motion.n)]
+    sub = JointControlPoints.of(fine, motion, [j])
+    for c in nf.cases.values():  # every mode is a motion of the finer m, on the restricted curves
+        assert c.x.size == fine.n * fine.n_free
+        assert np.allclose(sub.project(c.x), c.x, atol=1e-9)
+    sh = nf.cases["shortest"]
+    route = nf.routes["shortest"][-1]
+    assert "at m = 17, through the narrowest band" in route.name
+    # the two-link arm reaches equal life from its closest motion; its equalize mode carried over
+    assert _found(sh) and sh.verification.af == p.verify(fine, sh.x).af
+    assert _found(nf.cases["equalize"])
+    eq_before = d.cases["equalize"]
+    assert np.allclose(fine.sample(nf.cases["equalize"].x, fine.time_grid(1e-3)).q_rad,
+                       motion.sample(eq_before.x, motion.time_grid(1e-3)).q_rad, atol=1e-12)
+    # its bound was searched over the same variables: no lower than the mode's own level
+    assert nf.ranges.hi[j] >= sh.verification.af[j] * (1 - 1e-12)
+
+
+def test_a_refined_result_is_kept_only_if_found(planar_design):
+    p, motion, d = planar_design
+    nf = _not_found(p, motion, d)
+    before = nf.cases["shortest"]
+    refine_behind(p, motion, nf, fine_m=17, maxiter=1)  # one iteration: not found
+    sh = nf.cases["shortest"]
+    assert not _found(sh) and sh.solve.iterations > before.solve.iterations
+    assert nf.chosen.get("shortest") == d.chosen.get("shortest")
