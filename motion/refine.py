@@ -22,7 +22,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .modes import Design, Route, _found, _with_totals
+from .modes import FINISH_CV, Design, Route, _found, _with_totals
 from .objective import Equalize, Shortest
 from .problem import Problem
 from .relaxations import Band, Reach
@@ -66,8 +66,16 @@ def refine_behind(p: Problem, mo: SplineMotion, d: Design, fine_m: int = REFINED
     x0 = d.ranges.closest_x
     sh = d.cases.get("shortest")
     if sh is not None and not _found(sh):
-        c = p.optimize(fine, [sub.stage(Band), sub.stage(Shortest)], x0=x0,
+        # the band with its own full budget (a stage before Shortest gets 200 iterations: seed
+        # 10 case11 then stopped at CV 0.2 %, where 500 narrowed it from 1.42x to 1.26x)
+        band = p.optimize(fine, [sub.stage(Band)], x0=x0, af_initial=sh.af_initial, **kw)
+        c = p.optimize(fine, [sub.stage(Shortest)], x0=band.x if band.feasible else x0,
                        af_initial=sh.af_initial, **kw)
+        c = _with_totals(c, [band, c])
+        if not _found(c) and c.feasible and c.t_accel_cv <= FINISH_CV:  # as finish_shortest
+            done = p.optimize(fine, [sub.stage(Equalize)], x0=c.x, af_initial=sh.af_initial,
+                              **kw)
+            c = _with_totals(done, [c, done])
         if _keep(p, fine, d, "shortest", f"{name}, through the narrowest band", c):
             x0, name = c.x, f"the shortest mode with {p.robot.joints[j].name} at m = {fine_m}"
             for start in (d.ranges.hi_x[j], c.x):  # its bound over the same variables
