@@ -174,11 +174,10 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
     reason, advice = _with_m(name, status, reason, advice, design, names)
     bound = _bound(design.ranges, c.T_n_h, names)
     level = float(np.min(af / c.T_n_h))
-    return {
+    rec = {
         "t_f_s": c.t_f_s, "objective": c.objective,
         "control_points": design.m or (None if point is None else point.m),
         "control_points_chosen": bool(design.m),
-        "control_points_per_joint": getattr(design, "joint_m", None),
         "control_points_tried": [{"m": t.m, "outcome": t.outcome, "level_per_h": t.level,
                                   "wall_s": round(t.wall_s, 3)} for t in design.m_tried],
         "start": 0 if point is None else point.start,
@@ -229,6 +228,9 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
         "history": {"objective": c.solve.history_objective, "af": c.solve.history_af},
         "trajectory_csv": csv, "initial_trajectory_csv": csv0,
     }
+    if getattr(design, "joint_m", None):  # one joint refined beyond the others (motion.refine)
+        rec["control_points_per_joint"] = list(design.joint_m)
+    return rec
 
 
 def shortest_found(cases: list[dict]) -> int | None:

@@ -69,3 +69,16 @@ def test_a_refined_result_is_kept_only_if_found(planar_design):
     sh = nf.cases["shortest"]
     assert not _found(sh) and sh.solve.iterations > before.solve.iterations
     assert nf.chosen.get("shortest") == d.chosen.get("shortest")
+
+
+def test_the_reason_names_the_refined_joint(planar_design):
+    from altplan.results import FOUND, _with_m
+    from motion.control_points import Trial
+    _, _, d = planar_design
+    d = copy.deepcopy(d)
+    d.m, d.joint_m = 17, [10, 17]
+    d.m_tried = [Trial(10, {"shortest": "iteration limit reached"}, None, 1.0),
+                 Trial(17, {"shortest": "found"}, 1e-6, 1.0)]
+    reason, _ = _with_m("shortest", FOUND, "equal", [], d, ["shoulder", "elbow"])
+    assert reason == ("equal; found at m = 17 for elbow, m = 10 for the others "
+                      "(m = 10: iteration limit reached)")
