@@ -13,7 +13,9 @@ joint at m = 59 would be 330). From the closest motion found, :class:`Band` and 
 Measured (robustness seed 10 case11: UR5, 2.94 kg 0.8 cm off the flange axis, t_f = 1.9 s; not
 found at m = 10, 17, 31, the closest motion with wrist_3 1.42x below the others): the band
 with wrist_3 at m = 59 narrowed to 1.26x in 500 iterations, and ``Shortest`` from there reached
-equal life within every limit at 1 ms (993 iterations) at 82 % of the m = 31 bound.
+equal life within every limit at 1 ms; end to end both objectives were found, 969 636 h, at 35 %
+of the bound searched over the refined variables (82 % of the m = 31 one), the step 391 s of the
+run's 1246 s. A UR10 case (seed 12 case00): the band narrowed from 3.14x to 2.27x, not found.
 """
 
 from __future__ import annotations
