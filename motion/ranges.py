@@ -82,6 +82,12 @@ class JointRanges:
             if af[j] < self.lo[j]:
                 self.lo[j], self.lo_x[j] = af[j], np.asarray(x, float)
 
+    def count(self, case) -> None:
+        """Add one search's solver work (a :class:`motion.solver.CaseResult`) to the counters."""
+        self.solves += 1
+        self.iterations += case.solve.iterations
+        self.wall_s += case.solve.wall_s
+
     def level_bound(self, T_n_h) -> tuple[float, int]:
         """``(min_j hi_j / T_n,j, j)``: no common level of equal life can exceed it."""
         a_hi = self.hi / np.asarray(T_n_h, float)
@@ -159,9 +165,7 @@ def reach_joint(p: Problem, motion: SplineMotion, j: int, sense: float, starts: 
             break  # a minimum this deep decides nothing more: skip the other starts
         case = p.optimize(motion, [Reach.of(j, sense, stop)], dt_s=grid, x0=x0,
                           verify_drake=False, af_initial=af0)
-        ranges.solves += 1
-        ranges.iterations += case.solve.iterations
-        ranges.wall_s += case.solve.wall_s
+        ranges.count(case)
         if case.feasible:
             ranges.add(case.x, case.verification.af)
 
@@ -270,7 +274,5 @@ def closest(p: Problem, motion: SplineMotion, starts: list, ranges: JointRanges,
         case = p.optimize(motion, [Band], x0=x0, verify_drake=False, maxiter=maxiter)
         ranges.closest_starts += 1
         ranges.closest_converged |= bool(case.solve.converged and case.feasible)
-        ranges.solves += 1
-        ranges.iterations += case.solve.iterations
-        ranges.wall_s += case.solve.wall_s
+        ranges.count(case)
         keep(case.x, case.verification)

@@ -83,9 +83,7 @@ def refine_behind(p: Problem, mo: SplineMotion, d: Design, fine_m: int = REFINED
             for start in (d.ranges.hi_x[j], c.x):  # its bound over the same variables
                 r = p.optimize(fine, [sub.stage(Reach.of(j, 1.0))], x0=start,
                                af_initial=sh.af_initial, **kw)
-                d.ranges.solves += 1
-                d.ranges.iterations += r.solve.iterations
-                d.ranges.wall_s += r.solve.wall_s
+                d.ranges.count(r)
                 if r.feasible:
                     d.ranges.add(r.x, r.verification.af)
     eq = d.cases.get("equalize")
