@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from motion.control_points import AUTO_CONTROL_POINTS, design_auto
+from motion.control_points import AUTO_CONTROL_POINTS, design_auto, ladder_motion
 from motion.objective import Safeguards
 from motion.problem import Problem
 from motion.ranges import JointRanges, reach_joint, witnessed
@@ -90,9 +90,10 @@ def _design(p: Problem, motion, objectives: list[str], ranges: bool | None = Non
     return design(p, motion, objectives, ranges=ranges)
 
 
-def _kept(motion: SplineMotion, d: Design) -> SplineMotion:
-    """The motion of design ``d``: the case's, or the m the tool chose for it."""
-    return motion.with_control_points(d.m) if d.m else motion
+def _kept(prob: Problem, motion: SplineMotion, d: Design) -> SplineMotion:
+    """The motion of design ``d``: the case's, or the m the tool chose for it (with the start
+    motion the ladder gave it there, :func:`motion.control_points.ladder_motion`)."""
+    return ladder_motion(prob, motion, d.m) if d.m else motion
 
 
 def _refined(d: Design) -> bool:
@@ -117,7 +118,7 @@ def design_task(bundle: Bundle, p: Point, objectives: list[str], ranges: bool | 
     driver takes no CPU from the workers, which may also be remote)."""
     _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
     d = _design(prob, motion, objectives, ranges, p.m == AUTO)
-    kept = _kept(motion, d)
+    kept = _kept(prob, motion, d)
     if starts and not _refined(d):
         improve_from(prob, kept, d, [(name, _as(kept, x)) for name, x in starts])
     files = csv_files(prob.robot, kept, d, objectives)
@@ -128,7 +129,7 @@ def design_task(bundle: Bundle, p: Point, objectives: list[str], ranges: bool | 
 def neighbour_task(bundle: Bundle, p: Point, d: Design, starts: list):
     """A later pass of one case: ``shortest`` from the neighbouring cycle times' optima."""
     _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
-    motion = _kept(motion, d)
+    motion = _kept(prob, motion, d)
     starts = [(name, _as(motion, x)) for name, x in starts]
     changed = False if _refined(d) else improve_from(prob, motion, d, starts)
     return _finished(prob, motion, d, changed)
@@ -138,7 +139,7 @@ def reach_task(bundle: Bundle, p: Point, d: Design, j: int, sense: float, base):
     """One joint's maximum or minimum for the bound of a searched series' best case, from the
     design's modes; ``base``: the ranges so far (None: the maxima, which go first)."""
     _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
-    motion = _kept(motion, d)
+    motion = _kept(prob, motion, d)
     starts = range_starts(motion, d)
     ranges = copy.deepcopy(base) if base is not None else witnessed(prob, motion, starts)
     if _refined(d):
@@ -152,7 +153,7 @@ def bound_task(bundle: Bundle, p: Point, d: Design, ranges):
     """The joints' ranges (the bound) of a searched series' best case, and max-min routes
     from the motions that maximise each joint (:func:`motion.testmode.add_ranges`)."""
     _, prob, motion = _case(str(materialise(bundle)), p.t_f_s, p.m, p.start, bundle.digest)
-    motion = _kept(motion, d)
+    motion = _kept(prob, motion, d)
     changed = False if _refined(d) else add_ranges(prob, motion, d, ranges=ranges)
     return _finished(prob, motion, d, changed)
 

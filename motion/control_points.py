@@ -29,7 +29,7 @@ from dataclasses import dataclass, replace
 from .objective import Shortest
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
-from .refine import refine_behind
+from .refine import REFINED_M, refine_behind
 from .solver import MAXITER, drake_checked
 from .modes import Design, Route, _found, _level, _with_totals
 from .testmode import (add_ranges, design, equalize_as_shortest, equalize_route, finish,
@@ -103,7 +103,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     best = best_motion = None
     settled = False  # some m's design found every objective by its own routes
     for m in sequence:
-        mo = motion.with_control_points(m)
+        mo = ladder_motion(p, motion, m)
         cap = _maxiter(m, sequence)
         if settled and _all_found(best):
             if m > CLIMB_MAX_M:
@@ -141,7 +141,8 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
         finish(p, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
         if not _all_found(best) and best_motion.m == sequence[-1]:
             t0 = time.perf_counter()
-            fine = refine_behind(p, best_motion, best)
+            fine = refine_behind(p, best_motion, best,
+                                 fine=ladder_motion(p, motion, REFINED_M))
             if fine is not None:
                 best_motion = fine
                 tried.append(_trial(fine.m, best, time.perf_counter() - t0))
@@ -153,6 +154,27 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     af0 = p.verify(best_motion, best_motion.initial_x()).af
     best.cases = {k: replace(c, af_initial=af0) for k, c in best.cases.items()}
     return best, best_motion, tried
+
+
+def ladder_motion(p: Problem, motion: SplineMotion, m: int) -> SplineMotion:
+    """``motion`` (the ladder's first m) at ``m``. Its start there is the uniform motion of
+    ``m``, unless that is outside a limit and ``motion``'s own start is within every one: then
+    ``motion``'s start carried over (the same curve, :meth:`SplineMotion.carry`).
+
+    Why: the uniform start speeds up over its first and last spans, t_f / (m - 3), so its end
+    accelerations grow with m (UR5 at 1.9 s, shoulder_pan's peak torque 23 %, 46 %, 92 % of its
+    cap at m = 10, 17, 31). In robustness seeds 10 and 12, 4 of the 13 cases that went to
+    m = 31 had that start outside a torque limit while m = 10's was within every limit; every
+    route and range search of such a case then began outside the limits, and one (seed 12
+    case03, Panda) ended "no motion within every limit" after 58 min at m = 31, although the
+    m = 10 uniform motion is one."""
+    mo = motion.with_control_points(m)
+    if mo is motion or motion.x_start is not None or p.verify(mo, mo.initial_x()).feasible:
+        return mo
+    if not p.verify(motion, motion.initial_x()).feasible:
+        return mo
+    return SplineMotion(mo.q0, mo.qf, mo.t_f_s, mo.m, mo.k,
+                        x_start=mo.carry(motion, motion.initial_x()))
 
 
 def _maxiter(m: int, sequence) -> int:

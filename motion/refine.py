@@ -50,15 +50,18 @@ def behind(d: Design, T_n_h) -> int | None:
 
 
 def refine_behind(p: Problem, mo: SplineMotion, d: Design, fine_m: int = REFINED_M,
-                  maxiter: int = MAXITER) -> SplineMotion | None:
+                  maxiter: int = MAXITER, fine: SplineMotion | None = None) -> SplineMotion | None:
     """Try the objectives ``d`` has not found with the joint behind (:func:`behind`) at
     ``fine_m`` and the others on their curves of ``mo``. Every mode of ``d`` and its ranges'
     motions are carried to the finer motion, which is returned (None: nothing to refine, or
     ``fine_m`` does not nest ``mo``'s knots); ``d.joint_m`` then says each joint's m. A
     shortest mode found so has that joint's maximum searched again over the same variables, so
-    its bound is the finer parametrisation's."""
+    its bound is the finer parametrisation's. ``fine``: the finer motion (its start motion
+    chosen by the caller, motion.control_points.ladder_motion); by default ``mo``'s at
+    ``fine_m``."""
     j = behind(d, p.T_n_h)
-    fine = mo.with_control_points(fine_m)
+    fine = mo.with_control_points(fine_m) if fine is None else fine
+    fine_m = fine.m
     if j is None or fine_m <= mo.m or not fine.nests(mo):
         return None
     sub = JointControlPoints.of(fine, mo, [j])

@@ -84,3 +84,51 @@ def test_auto_run_records_the_m_tried(tmp_path):
     for c in doc["cases"]:  # the trajectory is that of the m used
         csv = np.loadtxt(out / c["trajectory_csv"], delimiter=",", skiprows=1)
         assert csv.shape[0] == 2001
+
+
+def _planar_at(p, motion, t_f_s, m=10):
+    return SplineMotion(motion.q0, motion.qf, t_f_s, m, motion.k)
+
+
+def test_a_start_outside_the_limits_at_a_higher_m_is_the_first_m_start(planar_design):
+    """The two-link arm at 1 s: the uniform start is within every limit at m = 10 and over the
+    shoulder's torque cap at m = 17 and 31 (146 %, 271 %); the ladder starts there from the
+    m = 10 uniform motion, the same curve at 1 ms, and keeps a uniform start that is within."""
+    from motion.control_points import ladder_motion
+    p, motion, _ = planar_design
+    assert p.verify(motion, motion.initial_x()).feasible
+    t = motion.time_grid(1e-3)
+    for m in AUTO_CONTROL_POINTS[1:]:
+        assert not p.verify(motion.with_control_points(m),
+                            motion.with_control_points(m).initial_x()).feasible
+        mo = ladder_motion(p, motion, m)
+        assert mo.m == m and mo.x_start is not None and p.verify(mo, mo.initial_x()).feasible
+        a, b = motion.sample(motion.initial_x(), t), mo.sample(mo.initial_x(), t)
+        assert np.max(np.abs(a.q_rad - b.q_rad)) < 1e-9
+    slow = _planar_at(p, motion, 4.0)  # slow enough: every m's uniform start is within
+    assert ladder_motion(p, slow, 17).x_start is None
+    assert ladder_motion(p, motion, 10) is motion
+
+
+def test_a_seeded_start_is_carried_and_an_infeasible_first_start_is_not(planar_design):
+    from motion.control_points import ladder_motion
+    from motion.testmode import seeded
+    p, motion, _ = planar_design
+    s = seeded(p.robot, motion, 1)
+    mo = ladder_motion(p, s, 17)
+    assert np.allclose(mo.initial_x(), mo.carry(s, s.initial_x()))
+    fast = _planar_at(p, motion, 0.6)  # the uniform start over the cap at every m
+    assert ladder_motion(p, fast, 17).x_start is None
+
+
+def test_the_kept_motion_of_a_design_has_the_ladder_start(planar_design):
+    """A run's "initial" CSV and its later passes use the start the design had (altplan.tasks)."""
+    from altplan.tasks import _kept
+    from motion.control_points import ladder_motion
+    from motion.modes import Design
+    p, motion, _ = planar_design
+    d = Design({}, m=17)
+    assert _kept(p, motion, d).x_start is not None
+    assert np.array_equal(_kept(p, motion, d).initial_x(),
+                          ladder_motion(p, motion, 17).initial_x())
+    assert _kept(p, motion, Design({})) is motion
