@@ -88,6 +88,26 @@ class JointRanges:
         self.iterations += case.solve.iterations
         self.wall_s += case.solve.wall_s
 
+    def met(self, x, v, T_n_h) -> None:
+        """Motion ``x`` with verification ``v`` met by a search of the joints together: within
+        every limit, it widens every joint's range (as any motion does) and is kept as the
+        closest to equal life if its levels are nearer together than the closest so far."""
+        if not v.feasible:
+            return
+        self.add(x, v.af)
+        a = np.asarray(v.af) / np.asarray(T_n_h, float)
+        if np.all(a > 0) and a.max() / a.min() < self.closest_ratio:
+            self.closest_ratio = float(a.max() / a.min())
+            self.closest_af, self.closest_x = list(map(float, v.af)), np.asarray(x, float)
+
+    def searched_together(self, case, T_n_h) -> None:
+        """One search of the joints together (:class:`motion.relaxations.Band`) from one start:
+        its work counted, whether it converged within every limit, and its motion met."""
+        self.closest_starts += 1
+        self.closest_converged |= bool(case.solve.converged and case.feasible)
+        self.count(case)
+        self.met(case.x, case.verification, T_n_h)
+
     def level_bound(self, T_n_h) -> tuple[float, int]:
         """``(min_j hi_j / T_n,j, j)``: no common level of equal life can exceed it."""
         a_hi = self.hi / np.asarray(T_n_h, float)
@@ -259,20 +279,7 @@ def closest(p: Problem, motion: SplineMotion, starts: list, ranges: JointRanges,
     there at once. Panda case01 of the robustness benchmark (seed 1), from
     the uniform motion: m = 17, 5.6x apart after 554 iterations (9 s); m = 31, 1.92x after 1036
     (63 s), while 250 iterations left it 7.8x apart and not converged: hence the full limit."""
-    T_n = p.T_n_h
-
-    def keep(x, v):
-        if v.feasible:  # a motion within every limit widens every joint's range, as any does
-            ranges.add(x, v.af)
-        a = np.asarray(v.af) / T_n
-        if v.feasible and np.all(a > 0) and a.max() / a.min() < ranges.closest_ratio:
-            ranges.closest_ratio = float(a.max() / a.min())
-            ranges.closest_af, ranges.closest_x = list(map(float, v.af)), np.asarray(x, float)
-
     for x0 in starts:
-        keep(x0, p.verify(motion, x0))
+        ranges.met(x0, p.verify(motion, x0), p.T_n_h)
         case = p.optimize(motion, [Band], x0=x0, verify_drake=False, maxiter=maxiter)
-        ranges.closest_starts += 1
-        ranges.closest_converged |= bool(case.solve.converged and case.feasible)
-        ranges.count(case)
-        keep(case.x, case.verification)
+        ranges.searched_together(case, p.T_n_h)

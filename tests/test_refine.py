@@ -41,8 +41,11 @@ def test_the_joint_behind_alone_moves_on_the_finer_knots(planar_design):
     p, motion, d = planar_design
     nf = _not_found(p, motion, d)
     j = behind(nf, p.T_n_h)
+    starts, ratio = nf.ranges.closest_starts, nf.ranges.closest_ratio
     fine = refine_behind(p, motion, nf, fine_m=17, maxiter=200)
     assert fine is not None and fine.m == 17
+    # its band is one more search of the joints together: counted, and no wider than before
+    assert nf.ranges.closest_starts == starts + 1 and nf.ranges.closest_ratio <= ratio
     assert nf.joint_m == [17 if i == j else 10 for i in range(motion.n)]
     sub = JointControlPoints.of(fine, motion, [j])
     for c in nf.cases.values():  # every mode is a motion of the finer m, on the restricted curves
@@ -82,3 +85,20 @@ def test_the_reason_names_the_refined_joint(planar_design):
     reason, _ = _with_m("shortest", FOUND, "equal", [], d, ["shoulder", "elbow"])
     assert reason == ("equal; found at m = 17 for elbow, m = 10 for the others "
                       "(m = 10: iteration limit reached)")
+
+
+def test_a_motion_met_together_is_kept_only_if_narrower_and_within_limits(planar_design):
+    from dataclasses import replace
+    p, motion, d = planar_design
+    r = witnessed(p, motion, [])
+    eq = d.cases["equalize"]
+    r.met(eq.x, eq.verification, p.T_n_h)
+    assert r.closest_ratio < 1.01 and np.array_equal(r.closest_x, eq.x)
+    v0 = p.verify(motion, motion.initial_x())
+    r.met(motion.initial_x(), v0, p.T_n_h)  # wider apart: widens the ranges only
+    assert np.array_equal(r.closest_x, eq.x)
+    assert np.all(r.hi >= np.asarray(v0.af)) and np.all(r.lo <= np.asarray(v0.af))
+    out = replace(v0, violations=["shoulder torque 101 % of tau_max"])
+    r2 = witnessed(p, motion, [])
+    r2.met(motion.initial_x(), out, p.T_n_h)
+    assert r2.closest_x is None and not np.isfinite(r2.hi).any()
