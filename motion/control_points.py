@@ -167,14 +167,18 @@ def ladder_motion(p: Problem, motion: SplineMotion, m: int) -> SplineMotion:
     m = 31 had that start outside a torque limit while m = 10's was within every limit; every
     route and range search of such a case then began outside the limits, and one (seed 12
     case03, Panda) ended "no motion within every limit" after 58 min at m = 31, although the
-    m = 10 uniform motion is one."""
+    m = 10 uniform motion is one. The ranges still search from m's uniform motion too
+    (:func:`motion.testmode.range_starts`): from it seed 12 case09's wrist_3 reached AF 0.042,
+    from the carried start 0.0078."""
     mo = motion.with_control_points(m)
     if mo is motion or motion.x_start is not None or p.verify(mo, mo.initial_x()).feasible:
         return mo
     if not p.verify(motion, motion.initial_x()).feasible:
         return mo
-    return SplineMotion(mo.q0, mo.qf, mo.t_f_s, mo.m, mo.k,
-                        x_start=mo.carry(motion, motion.initial_x()))
+    out = SplineMotion(mo.q0, mo.qf, mo.t_f_s, mo.m, mo.k,
+                       x_start=mo.carry(motion, motion.initial_x()))
+    out.start_carried_from_m = motion.m
+    return out
 
 
 def _maxiter(m: int, sequence) -> int:

@@ -43,6 +43,9 @@ class SplineMotion:
         # the motion every route starts from: the paper's uniform one unless given (a seeded
         # start of the design search, motion.testmode.seeded)
         self.x_start = None if x_start is None else np.asarray(x_start, float).copy()
+        # the m whose start ``x_start`` is, carried over, when the auto-m ladder chose it
+        # because this m's uniform start is outside a limit (motion.control_points.ladder_motion)
+        self.start_carried_from_m: int | None = None
 
     @cached_property
     def knots(self) -> np.ndarray:

@@ -95,6 +95,8 @@ def test_a_start_outside_the_limits_at_a_higher_m_is_the_first_m_start(planar_de
     shoulder's torque cap at m = 17 and 31 (146 %, 271 %); the ladder starts there from the
     m = 10 uniform motion, the same curve at 1 ms, and keeps a uniform start that is within."""
     from motion.control_points import ladder_motion
+    from motion.modes import Design
+    from motion.testmode import range_starts
     p, motion, _ = planar_design
     assert p.verify(motion, motion.initial_x()).feasible
     t = motion.time_grid(1e-3)
@@ -105,8 +107,12 @@ def test_a_start_outside_the_limits_at_a_higher_m_is_the_first_m_start(planar_de
         assert mo.m == m and mo.x_start is not None and p.verify(mo, mo.initial_x()).feasible
         a, b = motion.sample(motion.initial_x(), t), mo.sample(mo.initial_x(), t)
         assert np.max(np.abs(a.q_rad - b.q_rad)) < 1e-9
+        # the ranges search from both: the routes' start and m's own uniform motion
+        starts = range_starts(mo, Design({}))
+        assert len(starts) == 2 and np.array_equal(starts[1], mo.uniform_x())
     slow = _planar_at(p, motion, 4.0)  # slow enough: every m's uniform start is within
     assert ladder_motion(p, slow, 17).x_start is None
+    assert len(range_starts(ladder_motion(p, slow, 17), Design({}))) == 1
     assert ladder_motion(p, motion, 10) is motion
 
 
