@@ -102,10 +102,10 @@ class JointRanges:
 
     def searched_together(self, case, T_n_h) -> None:
         """One search of the joints together (:class:`motion.relaxations.Band`) from one start:
-        its work counted, whether it converged within every limit, and its motion met."""
+        whether it converged within every limit, and its motion met. Its work is counted by
+        the caller, where it belongs (the ranges' counters, or a route's totals)."""
         self.closest_starts += 1
         self.closest_converged |= bool(case.solve.converged and case.feasible)
-        self.count(case)
         self.met(case.x, case.verification, T_n_h)
 
     def level_bound(self, T_n_h) -> tuple[float, int]:
@@ -282,4 +282,5 @@ def closest(p: Problem, motion: SplineMotion, starts: list, ranges: JointRanges,
     for x0 in starts:
         ranges.met(x0, p.verify(motion, x0), p.T_n_h)
         case = p.optimize(motion, [Band], x0=x0, verify_drake=False, maxiter=maxiter)
+        ranges.count(case)
         ranges.searched_together(case, p.T_n_h)

@@ -75,7 +75,8 @@ def refine_behind(p: Problem, mo: SplineMotion, d: Design, fine_m: int = REFINED
         # 10 case11 then stopped at CV 0.2 %, where 500 narrowed it from 1.42x to 1.26x)
         band = p.optimize(fine, [sub.stage(Band)], x0=x0, af_initial=sh.af_initial, **kw)
         # one more search of the joints together: a band converged 2x or more apart with the
-        # finer joint shows the case apart at that m as well (motion.ranges.APART)
+        # finer joint shows the case apart at that m as well (motion.ranges.APART); its work
+        # goes to the shortest route's totals below, not to the ranges' counters too
         d.ranges.searched_together(band, p.T_n_h)
         c = p.optimize(fine, [sub.stage(Shortest)], x0=band.x if band.feasible else x0,
                        af_initial=sh.af_initial, **kw)
