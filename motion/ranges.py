@@ -61,6 +61,9 @@ class JointRanges:
     # per joint: whether its minimum / maximum was searched (False: only the motions met)
     lo_searched: list = field(default_factory=list)
     hi_searched: list = field(default_factory=list)
+    # per joint: from how many starts its minimum / maximum was searched
+    lo_starts: list = field(default_factory=list)
+    hi_starts: list = field(default_factory=list)
     solves: int = 0
     iterations: int = 0
     wall_s: float = 0.0
@@ -158,12 +161,40 @@ def witnessed(p: Problem, motion: SplineMotion, starts: list) -> JointRanges:
     """The ranges the given motions span (those within every limit at 1 ms)."""
     n = motion.n
     ranges = JointRanges(np.full(n, np.inf), np.full(n, -np.inf), [None] * n, [None] * n,
-                         [False] * n, [False] * n)
+                         [False] * n, [False] * n, [0] * n, [0] * n)
     for x in starts:
         v = p.verify(motion, x)
         if v.feasible:
             ranges.add(x, v.af)
     return ranges
+
+
+def _joint_starts(p: Problem, motion: SplineMotion, j: int, sense: float, starts: list,
+                  perturbed: int, seed) -> list:
+    """Joint ``j``'s starts for one sense: the given ones, then its seeded perturbations."""
+    return list(starts) + perturbed_starts(p.robot, motion, perturbed,
+                                           (seed, j, int(sense > 0)))
+
+
+def _min_stop(ranges: JointRanges, T_n, j: int, sense: float) -> float:
+    """The AF below which joint ``j``'s minimum decides nothing more (0: none yet, or a
+    maximum): :data:`DEEP_ENOUGH` below the bound the ranges already give."""
+    if sense < 0 and np.all(np.isfinite(ranges.hi)):
+        return DEEP_ENOUGH * ranges.level_bound(T_n)[0] * T_n[j]
+    return 0.0
+
+
+def reach_from(p: Problem, motion: SplineMotion, j: int, sense: float, x0,
+               ranges: JointRanges, af_initial, stop: float = 0.0) -> None:
+    """Widen ``ranges`` by one search of joint ``j``'s maximum (``sense`` +1) or minimum (-1)
+    from ``x0``; a minimum ends once below ``stop``."""
+    (ranges.hi_searched if sense > 0 else ranges.lo_searched)[j] = True
+    (ranges.hi_starts if sense > 0 else ranges.lo_starts)[j] += 1
+    case = p.optimize(motion, [Reach.of(j, sense, stop)], dt_s=_grid(motion, p.dt_s), x0=x0,
+                      verify_drake=False, af_initial=af_initial)
+    ranges.count(case)
+    if case.feasible:
+        ranges.add(case.x, case.verification.af)
 
 
 def reach_joint(p: Problem, motion: SplineMotion, j: int, sense: float, starts: list,
@@ -172,29 +203,50 @@ def reach_joint(p: Problem, motion: SplineMotion, j: int, sense: float, starts: 
     """Widen ``ranges`` by joint ``j``'s maximum (``sense`` +1) or minimum (-1) from ``starts``
     plus seeded perturbations. A minimum stops once :data:`DEEP_ENOUGH` below the bound that
     ``ranges`` already gives (so the maxima go first)."""
-    T_n = p.T_n_h
-    grid = _grid(motion, p.dt_s)
     af0 = af_initial if af_initial is not None else p.verify(motion, motion.initial_x()).af
-    stop = 0.0
-    if sense < 0 and np.all(np.isfinite(ranges.hi)):
-        stop = DEEP_ENOUGH * ranges.level_bound(T_n)[0] * T_n[j]
-    own = perturbed_starts(p.robot, motion, perturbed, (seed, j, int(sense > 0)))
+    stop = _min_stop(ranges, p.T_n_h, j, sense)
     (ranges.hi_searched if sense > 0 else ranges.lo_searched)[j] = True
-    for x0 in list(starts) + own:
+    for x0 in _joint_starts(p, motion, j, sense, starts, perturbed, seed):
         if sense < 0 and ranges.lo[j] < stop:
             break  # a minimum this deep decides nothing more: skip the other starts
-        case = p.optimize(motion, [Reach.of(j, sense, stop)], dt_s=grid, x0=x0,
-                          verify_drake=False, af_initial=af0)
-        ranges.count(case)
-        if case.feasible:
-            ranges.add(case.x, case.verification.af)
+        reach_from(p, motion, j, sense, x0, ranges, af0, stop)
+
+
+class _Rounds:
+    """The lazy ranges' searches one start at a time (:func:`reachable`): ``next(j, sense)``
+    runs joint ``j``'s next start; ``left`` says whether any start of it is left."""
+
+    def __init__(self, p, motion, starts, ranges, perturbed, seed, af_initial):
+        self.p, self.motion, self.starts, self.ranges = p, motion, starts, ranges
+        self.perturbed, self.seed, self.af0 = perturbed, seed, af_initial
+        self.queue: dict = {}
+
+    def _queue(self, j: int, sense: float) -> list:
+        key = (j, sense > 0)
+        if key not in self.queue:
+            self.queue[key] = _joint_starts(self.p, self.motion, j, sense, self.starts,
+                                            self.perturbed, self.seed)
+        return self.queue[key]
+
+    def left(self, j: int, sense: float) -> bool:
+        q = self._queue(j, sense)
+        if sense < 0 and q and self.ranges.lo[j] < _min_stop(self.ranges, self.p.T_n_h, j, -1):
+            q.clear()  # a minimum this deep decides nothing more: the other starts are skipped
+        return bool(q)
+
+    def next(self, j: int, sense: float) -> None:
+        x0 = self._queue(j, sense).pop(0)
+        reach_from(self.p, self.motion, j, sense, x0, self.ranges, self.af0,
+                   _min_stop(self.ranges, self.p.T_n_h, j, sense))
 
 
 def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
     """``base`` widened by ``parts`` (each started as a copy of ``base``, or all from the same
     witnesses if ``base`` is None); work counters add."""
     if base is None:
-        base = replace(copy.deepcopy(parts[0]), solves=0, iterations=0, wall_s=0.0)
+        n = parts[0].lo.size
+        base = replace(copy.deepcopy(parts[0]), solves=0, iterations=0, wall_s=0.0,
+                       lo_starts=[0] * n, hi_starts=[0] * n)
     out = copy.deepcopy(base)
     for r in parts:
         for j in range(out.lo.size):
@@ -204,6 +256,8 @@ def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
                 out.lo[j], out.lo_x[j] = r.lo[j], r.lo_x[j]
             out.lo_searched[j] |= r.lo_searched[j]
             out.hi_searched[j] |= r.hi_searched[j]
+            out.lo_starts[j] += r.lo_starts[j] - base.lo_starts[j]
+            out.hi_starts[j] += r.hi_starts[j] - base.hi_starts[j]
         if r.closest_ratio < out.closest_ratio:
             out.closest_ratio, out.closest_af, out.closest_x = (r.closest_ratio, r.closest_af,
                                                                 r.closest_x)
@@ -222,11 +276,11 @@ def reachable(p: Problem, motion: SplineMotion, starts: list, *,
     maximum, then every minimum, in one process (a design search runs the
     :func:`reach_joint` calls as separate tasks instead).
 
-    ``lazy`` (an auto-m case) searches only what decides: first the bound,
-    ``min_j hi_j / T_n,j`` -- the joint lowest so far is maximised, then the lowest again,
-    until it is one already maximised (a joint left out starts above the bound, and maximising
-    it could only raise it further) -- then, likewise, the joint whose minimum is highest, until
-    the ranges met overlap. An overlap of the motions met is an overlap, so "not found" is then
+    ``lazy`` (an auto-m case) searches only what decides, one start at a time: first the bound,
+    ``min_j hi_j / T_n,j`` -- the joint lowest so far gets its next start, then the lowest
+    again, until it is one searched from every start (a joint left out, or searched from fewer
+    starts, lies above the bound, and more starts could only raise it further) -- then, likewise,
+    the joint whose minimum is highest, until the ranges met overlap. An overlap of the motions met is an overlap, so "not found" is then
     decided; when they still do not overlap, the highest minimum and the bound are both
     extremes searched from every start, and "impossible" compares exactly those two. (Until
     issue 15's second pass every other extreme was searched too: Panda at m = 31, over 20 min.)
@@ -237,36 +291,36 @@ def reachable(p: Problem, motion: SplineMotion, starts: list, *,
     if af_initial is None:
         af_initial = p.verify(motion, motion.initial_x()).af
     T_n = p.T_n_h
-
-    def reach(j, sense):
-        reach_joint(p, motion, j, sense, starts, ranges, perturbed=perturbed, seed=seed,
-                    af_initial=af_initial)
-
     if lazy or not minima:
-        _lazy_bound(ranges, T_n, reach)
+        rounds = _Rounds(p, motion, starts, ranges, perturbed, seed, af_initial)
+        _lazy_bound(ranges, T_n, rounds)
         if not minima:
             return ranges
         while True:  # the highest minimum, until the ranges met overlap or it was searched
             j = int(np.argmax(ranges.lo / T_n))
-            if ranges.lo[j] / T_n[j] <= ranges.level_bound(T_n)[0] or ranges.lo_searched[j]:
+            if ranges.lo[j] / T_n[j] <= ranges.level_bound(T_n)[0] or not rounds.left(j, -1.0):
                 return ranges
-            reach(j, -1.0)
-            _lazy_bound(ranges, T_n, reach)  # the motions met may have moved the bound
+            rounds.next(j, -1.0)
+            _lazy_bound(ranges, T_n, rounds)  # the motions met may have moved the bound
     # maxima first: they set the depth a minimum needs
     for sense in (1.0, -1.0):
         for j in range(motion.n):
             if not (ranges.hi_searched if sense > 0 else ranges.lo_searched)[j]:
-                reach(j, sense)
+                reach_joint(p, motion, j, sense, starts, ranges, perturbed=perturbed, seed=seed,
+                            af_initial=af_initial)
     return ranges
 
 
-def _lazy_bound(ranges: JointRanges, T_n, reach) -> None:
-    """Maximise the lowest joint until the lowest is one already maximised."""
+def _lazy_bound(ranges: JointRanges, T_n, rounds: _Rounds) -> None:
+    """One more start for the lowest joint's maximum, until the lowest is one searched from
+    every start. More starts for a joint above it could only raise that joint, never the bound
+    (the minimum over joints), so the bound is the one every start of every joint would give
+    (up to the motions met on the way, which widen every joint)."""
     while True:
         j = int(np.argmin(ranges.hi / T_n))  # -inf (nothing feasible met) first
-        if ranges.hi_searched[j]:
+        if not rounds.left(j, 1.0):
             return
-        reach(j, 1.0)
+        rounds.next(j, 1.0)
 
 
 def closest(p: Problem, motion: SplineMotion, starts: list, ranges: JointRanges, *,

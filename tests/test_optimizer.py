@@ -22,7 +22,7 @@ from motion.load import LoadModel
 from motion.objective import Equalize, Safeguards, Shortest
 from motion.problem import Problem
 from motion.solver import CV_TARGET, optimize, sample_motion, solve
-from motion.ranges import reachable
+from motion.ranges import PERTURBED_STARTS, reach_joint, reachable, witnessed
 from motion.testmode import design
 from motion.trajectory import SplineMotion
 from reliability.acceleration import acceleration_factor
@@ -266,11 +266,36 @@ def test_bound_only_ranges_maximise_the_joints_that_set_the_bound(paper, shortes
     assert R.hi_searched[j] and not any(R.lo_searched)
     for k in np.flatnonzero(~np.asarray(R.hi_searched)):
         assert R.hi[k] / T_n[k] >= bound
+    # one start at a time: the joint that sets the bound from every start, those from fewer
+    # starts above it (more starts could only raise them); fewer solves than every start of
+    # every joint searched (14 instead of 24 measured)
+    every = 2 + PERTURBED_STARTS
+    assert R.hi_starts[j] == every and not any(R.lo_starts)
+    for k in np.flatnonzero(np.asarray(R.hi_starts) < every):
+        assert R.hi[k] / T_n[k] >= bound
+    assert R.solves == sum(R.hi_starts) < R.hi_searched.count(True) * every
     # a joint that needs a million times the others' test hours sets the bound alone
     T_far = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1e6])
     R1 = reachable(Problem(robot, T_far, Safeguards(np.ones(6)), DT), motion, [c.x],
                    minima=False)
     assert R1.hi_searched == [False] * 5 + [True] and R1.level_bound(T_far)[1] == 5
+
+
+@pytest.mark.slow
+def test_bound_one_start_at_a_time_is_the_bound_of_every_start(paper, shortest2):
+    """The lazy bound's searches one start at a time end at the bound that searching every
+    start of each joint in turn gives (paper robot, 2 s: 0.67946 both, 14 solves against 24)."""
+    _, robot, _, _ = paper
+    motion, c = _motion(paper, 2.0), shortest2.cases["shortest"]
+    T_n = np.asarray(c.T_n_h, float)
+    p = Problem(robot, T_n, Safeguards(np.ones(6)), DT)
+    starts = [motion.initial_x(), c.x]
+    R = reachable(p, motion, starts, minima=False)
+    F = witnessed(p, motion, starts)
+    while not F.hi_searched[j := int(np.argmin(F.hi / T_n))]:
+        reach_joint(p, motion, j, 1.0, starts, F)
+    assert R.level_bound(T_n)[0] == pytest.approx(F.level_bound(T_n)[0], rel=1e-3)
+    assert R.solves < F.solves
 
 
 # ------------------------------------------------------------------ (f) different T_n per joint
