@@ -48,6 +48,11 @@ CLIMB_MAX_M = 17
 # answered by more control points. Converged solves took up to 221 iterations (shortest,
 # Panda, m = 17); the UR5 + 4 kg case spent 52 s of its 88 s at m = 10 in 500-iteration stalls.
 LOW_M_MAXITER = 250
+# An auto-m case's Shortest solves stop once their level within every constraint gained less
+# than 0.1 % in this many iterations (motion.solver.solve's ``settle``; a study that fixes m
+# runs them to SLSQP's own test). Robustness seed 14 case06 (Panda, m = 17): 12 of 14 such
+# solves settled, 1203 iterations instead of 1426, the shortest level 0.1 % lower.
+SETTLE_ITERATIONS = 30
 
 
 @dataclass

@@ -277,6 +277,7 @@ class Shortest(_Base):
     """
 
     name = "shortest"
+    settles = True  # may stop once its level settled (motion.solver.solve's ``settle``)
     # on s = log AF, i.e. stop when an iteration gains < 1e-7 relative AF: 1e-9 gave the same
     # optima (4 digits) at t_f = 6 and 8 s in 1.1-2.1x the time
     ftol = 1e-7

@@ -27,6 +27,9 @@ class Problem:
     T_n_h: np.ndarray  # per joint [h], Eq. (7)
     safeguards: Safeguards
     dt_s: float  # the optimizer's grid (the study's motion.dt_s)
+    # Shortest solves stop once their level settled over this many iterations (0: SLSQP's own
+    # test, as in the paper; motion.solver.solve)
+    settle_iterations: int = 0
 
     def __post_init__(self):
         T = np.asarray(self.T_n_h, dtype=float) * np.ones(self.robot.dof)
@@ -37,6 +40,7 @@ class Problem:
         """:func:`motion.solver.optimize` of ``stages`` on this problem (``dt_s`` may be given:
         the ranges solve on a coarser grid)."""
         kw.setdefault("dt_s", self.dt_s)
+        kw.setdefault("settle", self.settle_iterations)
         return optimize(self.robot, motion, stages, self.T_n_h, self.safeguards, **kw)
 
     def check(self) -> dict:

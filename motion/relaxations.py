@@ -26,6 +26,7 @@ class MaxMin(Shortest):
     """
 
     name = "maxmin"
+    settles = False  # run to its own test: a start, a bound or a width, not a level
     level_type = "ineq"
     ftol = 1e-6  # only a starting point for Shortest
 
@@ -45,6 +46,7 @@ class Reach(Shortest):
     """
 
     name = "reach"
+    settles = False  # run to its own test: a start, a bound or a width, not a level
     n_extra = 0
     equal_life = False
     # on log AF: stop when an iteration gains < 1e-4 relative. Paper robot, t_f = 2 s, three
@@ -93,6 +95,7 @@ class Spread(Shortest):
     """
 
     name = "spread"
+    settles = False  # run to its own test: a start, a bound or a width, not a level
     ftol = 1e-12
 
     def level_constraints(self):
@@ -123,6 +126,7 @@ class Band(Shortest):
     """
 
     name = "band"
+    settles = False  # run to its own test: a start, a bound or a width, not a level
     n_extra = 2  # l, u after x
     equal_life = False
     ftol = 1e-9

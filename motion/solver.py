@@ -46,23 +46,61 @@ class _Done(Exception):
     """Raised from SLSQP's callback when the objective says it has learnt what it needed."""
 
 
-def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None) -> SolveResult:
+# A level-maximising solve (``objective.settles``: Shortest) may stop once its level has
+# settled: the best iterate within every constraint (inequalities >= -SETTLE_TOL, equalities
+# within SETTLE_EQ_TOL in log AF, i.e. 0.01 %) has gained less than SETTLE_GAIN in s = log level
+# (0.1 %) over ``settle`` iterations. SLSQP's own test (ftol on s) waits for its multipliers
+# too: robustness seed 14 case06 (Panda, m = 17), three Shortest routes reached their final
+# level within 0.5 % by iterations 36, 90 and 117 of 101, 250 and 323.
+SETTLE_GAIN = 1e-3
+SETTLE_TOL = 1e-6
+SETTLE_EQ_TOL = 1e-4
+
+
+def _within(cons, z) -> bool:
+    """Whether iterate ``z`` meets every constraint of ``cons`` (SciPy's dicts)."""
+    for c in cons:
+        v = np.asarray(c["fun"](z), float)
+        if v.size and (np.min(v) < -SETTLE_TOL if c["type"] == "ineq"
+                       else np.max(np.abs(v)) > SETTLE_EQ_TOL):
+            return False
+    return True
+
+
+def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
+          settle: int = 0) -> SolveResult:
     """Minimize ``objective`` from ``x0`` with SLSQP; never raises on non-convergence.
 
     An objective may end a solve early at an accepted iterate (``objective.done(z)``, e.g. a
-    per-joint minimum already far below anything that matters); that counts as converged.
+    per-joint minimum already far below anything that matters); that counts as converged. With
+    ``settle`` > 0 an objective that ``settles`` ends at its best iterate within every
+    constraint once that has gained less than :data:`SETTLE_GAIN` over ``settle`` iterations;
+    that counts as converged too (its message says so).
     """
     load = objective.load
     z0 = objective.initial(x0)
     hist_f, hist_af, last = [], [], [z0]
     done = getattr(objective, "done", None)
+    cons = objective.constraints()
+    settle = settle if getattr(objective, "settles", False) else 0
+    best = {"f": np.inf, "z": None, "k": 0}  # best iterate within every constraint; its gain's
 
     def callback(z):
         hist_f.append(float(objective.fun(z)))
         hist_af.append(load.evaluate(objective.x_of(z), grad=False).af.tolist())
         last[0] = z
         if done is not None and len(hist_f) > 1 and done(z):
-            raise _Done
+            raise _Done(objective.done_message)
+        if settle and len(hist_f) > 1 and _within(cons, z):
+            k, f = len(hist_f) - 1, hist_f[-1]
+            if f < best["f"] - SETTLE_GAIN or best["z"] is None:
+                best["k"] = k
+            if f < best["f"]:
+                best["f"], best["z"] = f, np.array(z)
+            if k - best["k"] >= settle:
+                last[0] = best["z"]
+                raise _Done(f"stopped: the level within every constraint gained less than "
+                            f"{100 * SETTLE_GAIN:g} % in {settle} iterations")
 
     callback(z0)
     t0 = time.perf_counter()
@@ -71,12 +109,12 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None) -> So
         warnings.filterwarnings("ignore", "Values in x were outside bounds", RuntimeWarning)
         try:
             res = minimize(objective.fun, z0, jac=objective.jac, method="SLSQP",
-                           bounds=objective.bounds(), constraints=objective.constraints(),
+                           bounds=objective.bounds(), constraints=cons,
                            callback=callback,
                            options={"maxiter": maxiter, "ftol": ftol or objective.ftol})
-        except _Done:
+        except _Done as stop:
             n = len(hist_f) - 1
-            return SolveResult(np.asarray(objective.x_of(last[0])), True, objective.done_message,
+            return SolveResult(np.asarray(objective.x_of(last[0])), True, str(stop),
                                n, n, n, time.perf_counter() - t0, hist_f, hist_af)
     wall = time.perf_counter() - t0
     # SciPy's own counts of objective and gradient calls (each also runs the constraints)
@@ -253,7 +291,7 @@ CLEARANCE_MISS_MAX_M = 0.01
 
 def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, dt_s: float,
              x0=None, maxiter: int = MAXITER, max_rounds: int = 4, check_dt_s: float = 1e-3,
-             verify_drake: bool = True, af_initial=None) -> CaseResult:
+             verify_drake: bool = True, af_initial=None, settle: int = 0) -> CaseResult:
     """Solve ``stages`` in turn (each warm-starts the next), verify at 1 ms, correct, repeat.
 
     The 10 ms grid (the paper's) misses torque peaks between samples and integrates Eq. (10)
@@ -261,7 +299,7 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     round measures both defects at 1 ms and re-solves the last stage with them folded in:
     torque (and torque-rate) limits scaled by the measured overshoot, and each joint's AF by its
     1 ms / grid ratio. Both change slowly with x, so one or two short warm-started rounds
-    settle them. The result is named after the last stage.
+    settle them. The result is named after the last stage. ``settle``: see :func:`solve`.
     """
     load = LoadModel(robot, motion, dt_s)
     T_n = np.asarray(T_n_h, dtype=float) * np.ones(motion.n)
@@ -284,7 +322,8 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     clear_extra = 0.0
     for rounds in range(1, max_rounds + 1):
         guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra)
-        runs.append(solve(final(load, T_n / af_ratio, guards), x, maxiter=maxiter))
+        runs.append(solve(final(load, T_n / af_ratio, guards), x, maxiter=maxiter,
+                          settle=settle))
         x = runs[-1].x
         v = verify(robot, motion, x, **check)
         grid = load.evaluate(x, grad=False)
