@@ -48,11 +48,13 @@ CLIMB_MAX_M = 17
 # answered by more control points. Converged solves took up to 221 iterations (shortest,
 # Panda, m = 17); the UR5 + 4 kg case spent 52 s of its 88 s at m = 10 in 500-iteration stalls.
 LOW_M_MAXITER = 250
-# An auto-m case's Shortest solves stop once their level within every constraint gained less
-# than 0.1 % in this many iterations (motion.solver.solve's ``settle``; a study that fixes m
-# runs them to SLSQP's own test). Robustness seed 14 case06 (Panda, m = 17): 12 of 14 such
-# solves settled, 1203 iterations instead of 1426, the shortest level 0.1 % lower.
-SETTLE_ITERATIONS = 30
+# An auto-m case's Shortest solves stop once their level moved less than 0.1 % in this many
+# iterations, within every constraint (motion.solver.solve's ``settle``; a study that fixes m
+# runs them to SLSQP's own test). Levels climb in steps as the active set changes: the paper
+# robot at 5 s from the uniform motion was flat within 0.1 % over iterations 165-210 and then
+# rose 2.6 % by iteration 300; 30 stopped it on that step, 60 at iteration 350 of 393 with the
+# level 0.013 % lower.
+SETTLE_ITERATIONS = 60
 
 
 @dataclass

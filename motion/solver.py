@@ -47,11 +47,13 @@ class _Done(Exception):
 
 
 # A level-maximising solve (``objective.settles``: Shortest) may stop once its level has
-# settled: the best iterate within every constraint (inequalities >= -SETTLE_TOL, equalities
-# within SETTLE_EQ_TOL in log AF, i.e. 0.01 %) has gained less than SETTLE_GAIN in s = log level
-# (0.1 %) over ``settle`` iterations. SLSQP's own test (ftol on s) waits for its multipliers
-# too: robustness seed 14 case06 (Panda, m = 17), three Shortest routes reached their final
-# level within 0.5 % by iterations 36, 90 and 117 of 101, 250 and 323.
+# settled: over ``settle`` iterations every iterate's s = log level stayed within SETTLE_GAIN
+# (0.1 %), and the current one is within every constraint (inequalities >= -SETTLE_TOL,
+# equalities within SETTLE_EQ_TOL in log AF, i.e. 0.01 %). SLSQP's own test (ftol on s) waits
+# for its multipliers too: robustness seed 14 case06 (Panda, m = 17), three Shortest routes
+# reached their final level within 0.5 % by iterations 36, 90 and 117 of 101, 250 and 323. (The
+# best iterate within the constraints alone is no test: on the paper robot at 5 s it stalled
+# while infeasible iterates still climbed, and stopping there lost 2.9 %.)
 SETTLE_GAIN = 1e-3
 SETTLE_TOL = 1e-6
 SETTLE_EQ_TOL = 1e-4
@@ -73,9 +75,9 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
 
     An objective may end a solve early at an accepted iterate (``objective.done(z)``, e.g. a
     per-joint minimum already far below anything that matters); that counts as converged. With
-    ``settle`` > 0 an objective that ``settles`` ends at its best iterate within every
-    constraint once that has gained less than :data:`SETTLE_GAIN` over ``settle`` iterations;
-    that counts as converged too (its message says so).
+    ``settle`` > 0 an objective that ``settles`` ends at an iterate within every constraint
+    once its level moved less than :data:`SETTLE_GAIN` over ``settle`` iterations; that counts
+    as converged too (its message says so).
     """
     load = objective.load
     z0 = objective.initial(x0)
@@ -83,7 +85,6 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
     done = getattr(objective, "done", None)
     cons = objective.constraints()
     settle = settle if getattr(objective, "settles", False) else 0
-    best = {"f": np.inf, "z": None, "k": 0}  # best iterate within every constraint; its gain's
 
     def callback(z):
         hist_f.append(float(objective.fun(z)))
@@ -91,16 +92,11 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
         last[0] = z
         if done is not None and len(hist_f) > 1 and done(z):
             raise _Done(objective.done_message)
-        if settle and len(hist_f) > 1 and _within(cons, z):
-            k, f = len(hist_f) - 1, hist_f[-1]
-            if f < best["f"] - SETTLE_GAIN or best["z"] is None:
-                best["k"] = k
-            if f < best["f"]:
-                best["f"], best["z"] = f, np.array(z)
-            if k - best["k"] >= settle:
-                last[0] = best["z"]
-                raise _Done(f"stopped: the level within every constraint gained less than "
-                            f"{100 * SETTLE_GAIN:g} % in {settle} iterations")
+        if settle and len(hist_f) > settle:
+            recent = hist_f[-settle - 1:]  # every iterate of the window, within the limits or not
+            if max(recent) - min(recent) < SETTLE_GAIN and _within(cons, z):
+                raise _Done(f"stopped: the level moved less than {100 * SETTLE_GAIN:g} % in "
+                            f"{settle} iterations, within every constraint")
 
     callback(z0)
     t0 = time.perf_counter()

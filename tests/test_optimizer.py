@@ -21,7 +21,9 @@ from motion.drake_model import DrakeInverseDynamics
 from motion.load import LoadModel
 from motion.objective import Equalize, Safeguards, Shortest
 from motion.problem import Problem
-from motion.solver import CV_TARGET, optimize, sample_motion, solve
+from motion.control_points import SETTLE_ITERATIONS
+from motion.relaxations import Reach
+from motion.solver import CV_TARGET, _within, optimize, sample_motion, solve
 from motion.ranges import PERTURBED_STARTS, reach_joint, reachable, witnessed
 from motion.testmode import design
 from motion.trajectory import SplineMotion
@@ -296,6 +298,29 @@ def test_bound_one_start_at_a_time_is_the_bound_of_every_start(paper, shortest2)
         reach_joint(p, motion, j, 1.0, starts, F)
     assert R.level_bound(T_n)[0] == pytest.approx(F.level_bound(T_n)[0], rel=1e-3)
     assert R.solves < F.solves
+
+
+def test_a_settled_shortest_solve_stops_within_every_constraint_at_its_level(paper):
+    """``settle`` (auto-m studies): a Shortest solve whose level moved < 0.1 % over the window
+    stops there, within every constraint, at the level SLSQP's own test reaches (paper robot,
+    5 s, from the uniform motion: 350 iterations instead of 393, 0.013 % lower); an objective
+    that does not settle (a range search) runs as it would."""
+    _, robot, _, _ = paper
+    motion = _motion(paper, 5.0)
+    guards = Safeguards(np.ones(6))
+    runs = {}
+    for window in (0, SETTLE_ITERATIONS):
+        obj = Shortest(LoadModel(robot, motion, DT), np.ones(6), guards)
+        r = solve(obj, motion.initial_x(), settle=window)
+        runs[window] = (obj, r, obj.log_a(obj.load.evaluate(r.x, grad=False)))
+    (_, plain, la0), (obj, settled, la) = runs[0], runs[SETTLE_ITERATIONS]
+    assert settled.converged and settled.message.startswith("stopped: the level moved")
+    assert SETTLE_ITERATIONS < settled.iterations < plain.iterations
+    assert _within(obj.constraints(), np.append(settled.x, la.mean()))
+    assert la.max() - la.min() < 1e-4 and la.mean() > la0.mean() - 1e-3
+    reach = Reach.of(0, 1.0)(LoadModel(robot, motion, DT), np.ones(6), guards)
+    assert solve(reach, motion.initial_x(), settle=5, maxiter=40).message \
+        == solve(reach, motion.initial_x(), maxiter=40).message
 
 
 # ------------------------------------------------------------------ (f) different T_n per joint
