@@ -26,6 +26,7 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 
+from .sampled_distances import lever_arms, sampled_distances
 from .trajectory import peak_windows
 from .urdf import rpy_matrix
 
@@ -181,6 +182,7 @@ class Scene:
             # 3e-8 m and the query is no slower (0.034 ms per configuration, 42 pairs)
             req.gjk_tolerance = req.epa_tolerance = 1e-10
             req.gjk_max_iterations = req.epa_max_iterations = 2000
+        self.joint_names = tuple(joint_names)
         self._q_index = []
         for name in joint_names:
             jid = self.model.getJointId(name)
@@ -227,6 +229,12 @@ class Scene:
             compute(*args, q)
             D[k] = [r.min_distance for r in results]
         return D.T
+
+    @cached_property
+    def lever_arms(self) -> np.ndarray | None:
+        """(pairs, N) bounds on each pair's distance change per radian of each joint
+        (:func:`motion.sampled_distances.lever_arms`)."""
+        return lever_arms(self)
 
     @cached_property
     def _support(self) -> np.ndarray:
@@ -300,7 +308,10 @@ class ClearanceCheck:
 
 
 def check(scene: Scene, q_rad, t_s, required_m: float) -> ClearanceCheck:
-    D = scene.distances(q_rad)
+    """The smallest distance of every checked pair over the samples ``q_rad`` (N, K), overall
+    and per class; distances that cannot be a class's minimum are not queried
+    (:func:`motion.sampled_distances.sampled_distances`: the same minima, pairs and times)."""
+    D = sampled_distances(scene, q_rad, scene.classes)
     p, k = np.unravel_index(int(np.argmin(D)), D.shape)
     by_class = []
     for cls in PAIR_CLASSES:

@@ -12,7 +12,8 @@ import yaml
 from altplan.cli import main
 from altplan.study import build_robot, load_study
 from fk_clearance import WorldHulls, box_corners, separation
-from motion.collision import ClearanceGrid, robot_scene
+from motion.collision import PAIR_CLASSES, ClearanceCheck, ClearanceGrid, check, robot_scene
+from motion.sampled_distances import sampled_distances
 from motion.trajectory import SplineMotion
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -263,3 +264,50 @@ def test_ur5_equalize_at_one_cycle_time_keeps_the_clearance(tmp_path):
     assert "robot-self" in by and "payload-floor" in by
     assert "smallest per class: robot–self" in (out / "report.html").read_text()
     check_independently(out, study)
+
+
+def _every_sample(scene, Q, t_s, required_m):
+    """check() as it was: every pair queried at every sample."""
+    D = scene.distances(Q)
+    p, k = np.unravel_index(int(np.argmin(D)), D.shape)
+    by = []
+    for cls in PAIR_CLASSES:
+        rows = [i for i, c in enumerate(scene.classes) if c == cls]
+        if rows:
+            i, kk = np.unravel_index(int(np.argmin(D[rows])), (len(rows), D.shape[1]))
+            by.append((cls, float(D[rows[i], kk]), scene.names[rows[i]], float(t_s[kk])))
+    return ClearanceCheck(float(required_m), float(D[p, k]), scene.names[p], float(t_s[k]),
+                          scene.n_pairs, tuple(by))
+
+
+@pytest.mark.parametrize("path", [UR5, PANDA])
+def test_the_check_queries_less_and_finds_the_same_minima(path):
+    """The 1 ms check queries a distance only where it can be its class's minimum (a lower
+    bound from the joints' motion), and finds the minima, pairs and times of querying every
+    sample: uniform and perturbed motions, and one through the floor (negative distances)."""
+    study, robot = _robot(path)
+    scene = robot_scene(robot)
+    q0, qf = np.radians([j.start_deg for j in study.joints]), np.radians([j.end_deg for j in study.joints])
+    motion = SplineMotion(q0, qf, 2.0, 10)
+    rng = np.random.default_rng(7)
+    x0 = motion.initial_x()
+    down = x0.reshape(robot.dof, -1).copy()
+    down[1] += 1.2
+    for x in [x0, x0 + rng.uniform(-0.3, 0.3, x0.size), down.ravel()]:
+        s = motion.sample(x, motion.time_grid(1e-3))
+        D = sampled_distances(scene, s.q_rad, scene.classes)
+        assert 0 < np.isfinite(D).mean() < 0.5  # a fraction queried
+        got, every = check(scene, s.q_rad, s.t_s, 0.02), _every_sample(scene, s.q_rad, s.t_s, 0.02)
+        # Coal's GJK starts from its previous query, so a distance queried in another order
+        # differs by up to 5e-11 m, and a tie (wrist_2 / payload, turned about wrist_3 alone)
+        # may fall at another sample: the same minima within 1e-9 m, each one a true minimum
+        assert got.min_m == pytest.approx(every.min_m, abs=1e-9) and got.pair == every.pair
+        full = scene.distances(s.q_rad)
+        for (c, d, pair, t), (c2, d2, _, _) in zip(got.by_class, every.by_class):
+            k = int(np.argmin(np.abs(s.t_s - t)))
+            assert c == c2 and d == pytest.approx(d2, abs=1e-9)
+            rows = [i for i, n in enumerate(scene.names) if n == pair]  # a link may have several
+            assert full[rows, k].min() <= d2 + 1e-9
+    # a bound that ignores the motion between the queried samples would miss minima
+    arms = scene.lever_arms
+    assert arms.shape == (scene.n_pairs, robot.dof) and np.all(arms >= 0) and arms.max() > 0.3
