@@ -199,7 +199,8 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
             [bool(a), bool(b)] for a, b in zip(design.ranges.lo_searched,
                                                design.ranges.hi_searched)],
         # from how many starts (ranges pickled before the counts: unknown)
-        "af_reachable_starts": None if getattr(design.ranges, "hi_starts", None) is None else [
+        "af_reachable_starts": None if design.ranges is None or not design.ranges.starts_known
+        else [
             [int(a), int(b)] for a, b in zip(design.ranges.lo_starts, design.ranges.hi_starts)],
         "bound": bound,
         "bound_fraction": None if bound is None or status != FOUND else level / bound["level_per_h"],

@@ -76,6 +76,16 @@ class JointRanges:
     closest_starts: int = 0
     closest_converged: bool = False
 
+    def __setstate__(self, state) -> None:
+        """Ranges pickled before the start counts (a run resumed across that change) count from
+        0 and say that their counts are incomplete (``starts_known``)."""
+        self.__dict__.update(state)
+        if "hi_starts" not in state:
+            n = len(state["lo"])
+            self.lo_starts, self.hi_starts, self.starts_known = [0] * n, [0] * n, False
+
+    starts_known = True  # False: unpickled from before the counts (see __setstate__)
+
     def add(self, x, af) -> None:
         """Widen every joint's range by one feasible motion ``x`` with AFs ``af``."""
         af = np.asarray(af, dtype=float)
@@ -279,9 +289,9 @@ def reachable(p: Problem, motion: SplineMotion, starts: list, *,
     ``lazy`` (an auto-m case) searches only what decides, one start at a time: first the bound,
     ``min_j hi_j / T_n,j`` -- the joint lowest so far gets its next start, then the lowest
     again, until it is one searched from every start (a joint left out, or searched from fewer
-    starts, lies above the bound, and more starts could only raise it further) -- then, likewise,
-    the joint whose minimum is highest, until the ranges met overlap. An overlap of the motions met is an overlap, so "not found" is then
-    decided; when they still do not overlap, the highest minimum and the bound are both
+    starts, lies above the bound, and more starts could only raise it further) -- then,
+    likewise, the joint whose minimum is highest, until the ranges met overlap. An overlap of
+    the motions met is an overlap, so "not found" is then decided; when they still do not overlap, the highest minimum and the bound are both
     extremes searched from every start, and "impossible" compares exactly those two. (Until
     issue 15's second pass every other extreme was searched too: Panda at m = 31, over 20 min.)
     ``minima=False`` stops after the bound (a found case: its mode shows the overlap).

@@ -469,3 +469,20 @@ def test_lazy_ranges_search_the_minima_only_until_the_ranges_overlap(paper, shor
     j_lo, j_hi = R.overlap(T_far)[1], R.level_bound(T_far)[1]
     assert R.lo_searched[j_lo] and R.hi_searched[j_hi]
     assert not all(R.lo_searched)  # the other minima decide nothing
+
+
+def test_ranges_pickled_before_the_start_counts_count_from_zero_and_say_so():
+    """A run resumed across the change: ranges unpickled without the counts get zeros and
+    ``starts_known`` False (results.json then writes no counts), new ones keep theirs."""
+    import pickle
+
+    from motion.ranges import JointRanges
+
+    R = JointRanges(np.zeros(2), np.ones(2), [None] * 2, [None] * 2, [True] * 2, [True] * 2,
+                    [1, 2], [3, 4])
+    assert pickle.loads(pickle.dumps(R)).hi_starts == [3, 4] and R.starts_known
+    state = dict(vars(R))
+    del state["lo_starts"], state["hi_starts"]
+    old = JointRanges.__new__(JointRanges)
+    old.__setstate__(state)
+    assert old.lo_starts == old.hi_starts == [0, 0] and not old.starts_known
