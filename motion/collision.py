@@ -311,7 +311,11 @@ def check(scene: Scene, q_rad, t_s, required_m: float) -> ClearanceCheck:
     """The smallest distance of every checked pair over the samples ``q_rad`` (N, K), overall
     and per class; distances that cannot be a class's minimum are not queried
     (:func:`motion.sampled_distances.sampled_distances`: the same minima, pairs and times)."""
-    D = sampled_distances(scene, q_rad, scene.classes)
+    return minima(scene, sampled_distances(scene, q_rad, scene.classes), t_s, required_m)
+
+
+def minima(scene: Scene, D, t_s, required_m: float) -> ClearanceCheck:
+    """The check of distances ``D`` (pairs, K; +inf where not queried) at times ``t_s``."""
     p, k = np.unravel_index(int(np.argmin(D)), D.shape)
     by_class = []
     for cls in PAIR_CLASSES:

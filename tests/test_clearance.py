@@ -12,7 +12,7 @@ import yaml
 from altplan.cli import main
 from altplan.study import build_robot, load_study
 from fk_clearance import WorldHulls, box_corners, separation
-from motion.collision import PAIR_CLASSES, ClearanceCheck, ClearanceGrid, check, robot_scene
+from motion.collision import ClearanceGrid, check, minima, robot_scene
 from motion.sampled_distances import sampled_distances
 from motion.trajectory import SplineMotion
 
@@ -268,16 +268,7 @@ def test_ur5_equalize_at_one_cycle_time_keeps_the_clearance(tmp_path):
 
 def _every_sample(scene, Q, t_s, required_m):
     """check() as it was: every pair queried at every sample."""
-    D = scene.distances(Q)
-    p, k = np.unravel_index(int(np.argmin(D)), D.shape)
-    by = []
-    for cls in PAIR_CLASSES:
-        rows = [i for i, c in enumerate(scene.classes) if c == cls]
-        if rows:
-            i, kk = np.unravel_index(int(np.argmin(D[rows])), (len(rows), D.shape[1]))
-            by.append((cls, float(D[rows[i], kk]), scene.names[rows[i]], float(t_s[kk])))
-    return ClearanceCheck(float(required_m), float(D[p, k]), scene.names[p], float(t_s[k]),
-                          scene.n_pairs, tuple(by))
+    return minima(scene, scene.distances(Q), t_s, required_m)
 
 
 @pytest.mark.parametrize("path", [UR5, PANDA])
