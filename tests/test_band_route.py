@@ -89,8 +89,12 @@ def test_the_band_reaches_equal_life_where_shortest_broke_down():
     load = LoadModel(p.robot, motion, p.dt_s)
     relaxed = solve(MaxMin(load, p.T_n_h, p.safeguards), motion.initial_x(), maxiter=200)
     kw = dict(x0=relaxed.x, verify_drake=False)
-    plain = p.optimize(motion, [Shortest], **kw)
-    assert _broke_down(plain)  # the failure the route is for: without it this test cannot pass
+    # the failure the route is for (without it this test cannot pass), as SLSQP's own test
+    # gives it: "More than 3*n iterations in LSQ subproblem" at CV 1.6 after 221 iterations.
+    # With the auto-m settling its first round stops early and the correction rounds end on
+    # the iteration limit at CV 0.04 % instead (653 iterations), for finish() to take up.
+    plain = replace(p, settle_iterations=0).optimize(motion, [Shortest], **kw)
+    assert _broke_down(plain)
     banded = p.optimize(motion, [Band, Shortest], **kw)
     # the case's shortest mode without the band route: 1.29e-7 / h (9 % of its bound); through
     # the band 3.25e-7 (23 %)
