@@ -61,7 +61,7 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
         bound, j_hi = ranges.level_bound(T_n)
         if not ok:
             reason = (f"the reachable ranges found ({ranges.solves} searches from several starts "
-                      f"per joint) do not overlap: {names[j_lo]} got no lower than AF "
+                      f"per joint{_carried_words(ranges)}) do not overlap: {names[j_lo]} got no lower than AF "
                       f"{ranges.lo[j_lo]:.3g} (T_accel {T_n[j_lo] / ranges.lo[j_lo]:.4g} h) while "
                       f"{names[j_hi]} got no higher than AF {ranges.hi[j_hi]:.3g} (T_accel "
                       f"{T_n[j_hi] / ranges.hi[j_hi]:.4g} h)")
@@ -103,13 +103,19 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
     return NOT_FOUND, reason + "; ".join(why), advice
 
 
+def _carried_words(ranges: JointRanges) -> str:
+    """How ranges carried up from a lower m were searched (motion.verdict)."""
+    m = getattr(ranges, "coarse_m", None)
+    return "" if m is None else f", at m = {m} and then from their extremes"
+
+
 def _apart_reason(ranges: JointRanges, T_n, names, j_hi: int) -> str:
     """Why joints whose ranges overlap one by one cannot meet: the closest motion found."""
     a = np.asarray(ranges.closest_af) / T_n
     lo, hi = int(np.argmin(a)), int(np.argmax(a))
     return (f"each joint's reachable range overlaps the others' (up to a level set by "
-            f"{names[j_hi]}, AF {ranges.hi[j_hi]:.3g} at best alone), but not together: from "
-            f"{ranges.closest_starts} starts the closest motion found within every limit has "
+            f"{names[j_hi]}, AF {ranges.hi[j_hi]:.3g} at best alone{_carried_words(ranges)}), "
+            f"but not together: from {ranges.closest_starts} starts the closest motion found within every limit has "
             f"{names[lo]} at AF {ranges.closest_af[lo]:.3g} while {names[hi]} is at AF "
             f"{ranges.closest_af[hi]:.3g}, {ranges.closest_ratio:.3g}x apart in test time "
             f"(equal life needs 1x; a search ending {APART:g}x or more apart counts as "

@@ -35,6 +35,7 @@ from .modes import Design, Route, _found, _level, _with_totals
 from .testmode import (add_ranges, design, equalize_as_shortest, equalize_route, finish,
                        improve_from, range_starts)
 from .trajectory import SplineMotion
+from .verdict import decided_below, impossible_at
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
 MIN_GAIN = 0.03  # a shortest level gaining less than 3 % at the next m ends the climb
@@ -109,9 +110,21 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     tried: list[Trial] = []
     best = best_motion = None
     settled = False  # some m's design found every objective by its own routes
+    want = bool(ranges or (ranges is None and "shortest" in objectives))
+    below = None  # (the last m, the ranges of the m below carried to it): motion.verdict
     for m in sequence:
         mo = ladder_motion(p, motion, m)
         cap = _maxiter(m, sequence)
+        if want and m == sequence[-1] and best is not None and not _all_found(best):
+            t0 = time.perf_counter()
+            up, why = decided_below(p, best, best_motion, mo, range_starts(best_motion, best),
+                                    seed=seed, perturbed=_perturbed(best_motion))
+            below = (m, up)
+            if why is not None:  # impossible at the last m without its design
+                best, best_motion = impossible_at(p, best, best_motion, mo, up), mo
+                tried.append(Trial(m, {k: why for k in best.cases}, None,
+                                   time.perf_counter() - t0))
+                break
         if settled and _all_found(best):
             if m > CLIMB_MAX_M:
                 break
@@ -136,13 +149,16 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
         if settled and _all_found(best) and ("shortest" not in best.cases
                                              or (gain is not None and gain < MIN_GAIN)):
             break
-    if ranges or (ranges is None and "shortest" in objectives):
+    if want and best.ranges is None:
         # only what decides (motion.ranges.reachable, lazy): the bound, and for a case not
-        # found the minima until the ranges overlap or the deciding extremes were searched
+        # found the minima until the ranges overlap or the deciding extremes were searched;
+        # the m below's extremes, carried up, widen them (motion.verdict)
         add_ranges(p, best_motion, best, seed=seed, minima=not _all_found(best),
-                   perturbed=PERTURBED_STARTS if best_motion.m <= CLIMB_MAX_M else 0,
-                   maxiter=_maxiter(best_motion.m, sequence),
-                   lazy=True)
+                   perturbed=_perturbed(best_motion), maxiter=_maxiter(best_motion.m, sequence),
+                   lazy=True, witnesses=_witnesses(below, best_motion))
+        if _witnesses(below, best_motion):  # the m below's searches are this case's work too
+            for k in ("solves", "iterations", "wall_s"):
+                setattr(best.ranges, k, getattr(best.ranges, k) + getattr(below[1], k))
         if not _all_found(best):
             _together(p, best_motion, best)
         finish(p, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
@@ -161,6 +177,20 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     af0 = p.verify(best_motion, best_motion.initial_x()).af
     best.cases = {k: replace(c, af_initial=af0) for k, c in best.cases.items()}
     return best, best_motion, tried
+
+
+def _perturbed(mo: SplineMotion) -> int:
+    """Seeded perturbed starts of the ranges at ``mo``'s m (none above CLIMB_MAX_M)."""
+    return PERTURBED_STARTS if mo.m <= CLIMB_MAX_M else 0
+
+
+def _witnesses(below, mo: SplineMotion) -> list:
+    """The motions of the ranges carried up from the m below (``(m, ranges)``), if they are
+    motions of ``mo`` (the m kept is the last one)."""
+    if below is None or below[0] != mo.m:
+        return []
+    r = below[1]
+    return [x for x in r.lo_x + r.hi_x + [r.closest_x] if x is not None]
 
 
 def ladder_motion(p: Problem, motion: SplineMotion, m: int) -> SplineMotion:

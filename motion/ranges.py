@@ -85,6 +85,8 @@ class JointRanges:
             self.lo_starts, self.hi_starts, self.starts_known = [0] * n, [0] * n, False
 
     starts_known = True  # False: unpickled from before the counts (see __setstate__)
+    # the m below whose searches these ranges carry (:func:`carried`); None: searched here only
+    coarse_m = None
 
     def add(self, x, af) -> None:
         """Widen every joint's range by one feasible motion ``x`` with AFs ``af``."""
@@ -281,7 +283,7 @@ def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
 
 def reachable(p: Problem, motion: SplineMotion, starts: list, *,
               perturbed: int = PERTURBED_STARTS, seed: int = 0, af_initial=None,
-              minima: bool = True, lazy: bool = False) -> JointRanges:
+              minima: bool = True, lazy: bool = False, witnesses=()) -> JointRanges:
     """Each joint's AF range from ``starts`` (motions x) plus seeded perturbations: every
     maximum, then every minimum, in one process (a design search runs the
     :func:`reach_joint` calls as separate tasks instead).
@@ -296,22 +298,15 @@ def reachable(p: Problem, motion: SplineMotion, starts: list, *,
     issue 15's second pass every other extreme was searched too: Panda at m = 31, over 20 min.)
     ``minima=False`` stops after the bound (a found case: its mode shows the overlap).
     ``JointRanges.hi_searched`` / ``lo_searched`` say what was searched. UR5 + 4 kg at 2 s,
-    found at m = 17: 2 of 6 joints maximised, 27 SLSQP runs instead of 101."""
-    ranges = witnessed(p, motion, starts)
+    found at m = 17: 2 of 6 joints maximised, 27 SLSQP runs instead of 101. ``witnesses``:
+    more motions that widen the ranges without being starts (a lower m's extremes, carried)."""
+    ranges = witnessed(p, motion, list(starts) + list(witnesses))
     if af_initial is None:
         af_initial = p.verify(motion, motion.initial_x()).af
-    T_n = p.T_n_h
     if lazy or not minima:
-        rounds = _Rounds(p, motion, starts, ranges, perturbed, seed, af_initial)
-        _lazy_bound(ranges, T_n, rounds)
-        if not minima:
-            return ranges
-        while True:  # the highest minimum, until the ranges met overlap or it was searched
-            j = int(np.argmax(ranges.lo / T_n))
-            if ranges.lo[j] / T_n[j] <= ranges.level_bound(T_n)[0] or not rounds.left(j, -1.0):
-                return ranges
-            rounds.next(j, -1.0)
-            _lazy_bound(ranges, T_n, rounds)  # the motions met may have moved the bound
+        _lazy(ranges, p.T_n_h, _Rounds(p, motion, starts, ranges, perturbed, seed, af_initial),
+              minima)
+        return ranges
     # maxima first: they set the depth a minimum needs
     for sense in (1.0, -1.0):
         for j in range(motion.n):
@@ -319,6 +314,18 @@ def reachable(p: Problem, motion: SplineMotion, starts: list, *,
                 reach_joint(p, motion, j, sense, starts, ranges, perturbed=perturbed, seed=seed,
                             af_initial=af_initial)
     return ranges
+
+
+def _lazy(ranges: JointRanges, T_n, rounds: _Rounds, minima: bool) -> None:
+    """The lazy searches of :func:`reachable`: the bound, then (``minima``) the highest
+    minimum until the ranges met overlap or it was searched from every start of ``rounds``."""
+    _lazy_bound(ranges, T_n, rounds)
+    while minima:
+        j = int(np.argmax(ranges.lo / T_n))
+        if ranges.lo[j] / T_n[j] <= ranges.level_bound(T_n)[0] or not rounds.left(j, -1.0):
+            return
+        rounds.next(j, -1.0)
+        _lazy_bound(ranges, T_n, rounds)  # the motions met may have moved the bound
 
 
 def _lazy_bound(ranges: JointRanges, T_n, rounds: _Rounds) -> None:

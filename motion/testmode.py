@@ -359,16 +359,17 @@ def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
 def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,
                ranges: JointRanges | None = None,
                minima: bool = True, perturbed: int = PERTURBED_STARTS,
-               maxiter: int = MAXITER, lazy: bool = False) -> bool:
+               maxiter: int = MAXITER, lazy: bool = False, witnesses=()) -> bool:
     """The joints' reachable ranges of a design found without them (the design search's best
     cycle times; ``ranges`` if they were computed elsewhere, e.g. one task per joint), and
     ``shortest`` tried again by max-min from the motions that maximise each joint (the routes
     that won at 2 s on the paper robot; :func:`_maxmin_routes`, with its band routes). Returns
-    whether ``shortest`` changed."""
+    whether ``shortest`` changed. ``witnesses``: more motions that widen the ranges (e.g. a
+    lower m's extremes carried up)."""
     modes = range_starts(motion, d)[1:]
     d.ranges = ranges if ranges is not None else reachable(
         p, motion, range_starts(motion, d), seed=seed, minima=minima, perturbed=perturbed,
-        lazy=lazy)
+        lazy=lazy, witnesses=witnesses)
     for c in d.cases.values():
         if c.feasible:
             d.ranges.add(c.x, c.verification.af)

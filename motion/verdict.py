@@ -1,0 +1,102 @@
+"""A case not found below the auto-m ladder's last m: its ranges first, then the last m's design
+only if they leave equal life open (issue 15).
+
+Before this step the ranges were searched once, at the m kept, after every m's design. Two things
+were wrong with that, both measured on robustness seed 15 case01 (Panda, 1.44 kg 0.4 cm off the
+flange axis, t_f = 1.8 s; not found at m = 10 and 17):
+
+* the verdict could contradict a lower m. At m = 31 its ranges did not overlap (joint 5 no lower
+  than AF 0.00212, joint 7 no higher than 0.000297), so it was called ``impossible``; searched
+  at m = 17 they do overlap (joint 5 down to 2.2e-12 1 / h, joint 4's minimum, the highest,
+  4.6e-10, joint 7's maximum, the bound, 3.6e-9). Every m = 17 motion is an m = 31 motion (the
+  knots nest), so the m = 31 searches had only missed them;
+* the verdict came last: the m = 31 design took 2047 s of that case's 4308 s, the m = 31 ranges
+  1589 s, the ranges at m = 17 135 s.
+
+So a case not found at the m below the last gets its ranges there (lazy, as at the m kept; 135
+s on that case), carried to the last m as motions met (:func:`carried`). If they do not
+overlap, the deciding extremes (the weakest joint's maximum, the highest minimum) are searched
+again at the last m, each from its carried extreme (:func:`from_extremes`); if they still do
+not overlap, the case is ``impossible`` at the last m without its design, its modes the lower
+m's, carried. Otherwise the last m's design runs as before, and the carried extremes widen its
+ranges (case01's overlap is then the m = 17 motions', and its minima need no search).
+
+Not done: deciding joints that overlap one by one but stay apart together the same way. Both
+such probes (seed 15 case01 and case03, 85x and 29x apart together at m = 17, converged) ran the
+band at m = 31 from the carried closest motion to its 500-iteration limit, 396 s and 371 s,
+ending 44.7x and 21.3x apart and not converged, so not shown apart (:meth:`JointRanges.apart`).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import replace
+
+from .modes import Design
+from .problem import Problem
+from .ranges import JointRanges, _lazy, _Rounds, reachable, witnessed
+from .solver import drake_checked
+from .trajectory import SplineMotion
+
+
+def carried(p: Problem, coarse: SplineMotion, fine: SplineMotion,
+            ranges: JointRanges) -> JointRanges:
+    """``ranges`` searched at ``coarse``, as ranges of ``fine`` (nesting knots: the same curves,
+    re-verified at 1 ms). Their searches' counts are kept and marked as ``coarse.m``'s; their
+    closest motion together is a motion met at ``fine``, not yet a search there (so a band
+    converged at ``coarse`` does not make ``fine``'s joints apart)."""
+    lift = [None if x is None else fine.carry(coarse, x) for x in ranges.lo_x + ranges.hi_x]
+    out = witnessed(p, fine, [x for x in lift if x is not None])
+    for name in ("lo_searched", "hi_searched", "lo_starts", "hi_starts", "solves",
+                 "iterations", "wall_s"):
+        setattr(out, name, copy.copy(getattr(ranges, name)))
+    out.coarse_m = coarse.m
+    if ranges.closest_x is not None:
+        x = fine.carry(coarse, ranges.closest_x)
+        out.met(x, p.verify(fine, x), p.T_n_h)
+    return out
+
+
+class _FromExtremes(_Rounds):
+    """The lazy searches with one start per joint and sense: its extreme when first asked."""
+
+    def _queue(self, j: int, sense: float) -> list:
+        key = (j, sense > 0)
+        if key not in self.queue:
+            x = (self.ranges.hi_x if sense > 0 else self.ranges.lo_x)[j]
+            self.queue[key] = [] if x is None else [x]
+        return self.queue[key]
+
+
+def from_extremes(p: Problem, motion: SplineMotion, ranges: JointRanges) -> None:
+    """Widen ``ranges`` by the lazy searches of :func:`motion.ranges.reachable` (the bound, then
+    the highest minimum until they overlap), each joint and sense from its own extreme only."""
+    af0 = p.verify(motion, motion.initial_x()).af
+    _lazy(ranges, p.T_n_h, _FromExtremes(p, motion, [], ranges, 0, 0, af0), minima=True)
+
+
+def decided_below(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMotion,
+                  starts: list, *, seed: int, perturbed: int) -> tuple[JointRanges, str | None]:
+    """The ranges of design ``d`` (not found at ``coarse``, from ``starts``) searched at
+    ``coarse``, carried to ``fine`` and searched there as the module says; and why the case is
+    impossible at ``fine`` (None: the last m's design is still to run)."""
+    r = reachable(p, coarse, starts, seed=seed, perturbed=perturbed, lazy=True)
+    for c in d.cases.values():
+        if c.feasible:
+            r.add(c.x, c.verification.af)
+    up = carried(p, coarse, fine, r)
+    if r.overlap(p.T_n_h)[0]:
+        return up, None
+    from_extremes(p, fine, up)
+    return up, (None if up.overlap(p.T_n_h)[0] else "ranges do not overlap")
+
+
+def impossible_at(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMotion,
+                  ranges: JointRanges) -> Design:
+    """``d`` carried to ``fine`` unchanged (the same curves, verified there), with ``ranges``."""
+    cases = {}
+    for name, c in d.cases.items():
+        x = fine.carry(coarse, c.x)
+        cases[name] = drake_checked(p.robot, fine, replace(c, x=x, verification=p.verify(fine, x)))
+    return replace(d, cases=cases, ranges=ranges, unfinished=None)
+

@@ -1,0 +1,68 @@
+"""A case not found below the ladder's last m: its ranges there, carried up (motion.verdict).
+
+The two-link planar arm, with the elbow's rated life made a million times the shoulder's: no
+motion can give both joints the same accelerated test time, so the ranges do not overlap at any
+m (a fixture where the verdict is known, not a tuned case).
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from altplan.study import build_robot, load_study, poses_rad
+from motion.control_points import design_auto
+from motion.objective import Safeguards
+from motion.problem import Problem
+from motion.ranges import reachable
+from motion.trajectory import SplineMotion
+from motion.verdict import carried, from_extremes
+
+ROOT = Path(__file__).resolve().parents[1]
+PLANAR = ROOT / "tests" / "studies" / "planar2.yaml"
+T_FAR = np.array([1.0, 1e6])  # the elbow needs a million times the shoulder's hours
+
+
+@pytest.fixture(scope="module")
+def far():
+    study = load_study(PLANAR)
+    robot = build_robot(study, PLANAR)
+    q0, qf = poses_rad(study)
+    p = Problem(robot, T_FAR, Safeguards(np.ones(2)), study.motion.dt_s)
+    return p, SplineMotion(q0, qf, 2.0, 10, 3), SplineMotion(q0, qf, 2.0, 17, 3)
+
+
+def test_ranges_carried_up_are_the_same_motions_and_then_only_widen(far):
+    """Carried to m = 17 the m = 10 extremes keep their AFs (the same curves, re-verified at
+    1 ms); the searches from them there can only widen each joint, and the apart verdict of a
+    lower m's band does not carry (no search together at m = 17 yet)."""
+    p, coarse, fine = far
+    r = reachable(p, coarse, [coarse.initial_x()], lazy=True, perturbed=0)
+    assert not r.overlap(T_FAR)[0]
+    r.closest_converged = True  # as if a band had converged at m = 10
+    up = carried(p, coarse, fine, r)
+    assert np.allclose(up.lo, r.lo, rtol=1e-9) and np.allclose(up.hi, r.hi, rtol=1e-9)
+    assert up.coarse_m == 10 and up.solves == r.solves and not up.closest_converged
+    assert up.lo_x[0].size == fine.initial_x().size
+    from_extremes(p, fine, up)
+    j_lo, j_hi = r.overlap(T_FAR)[1], r.level_bound(T_FAR)[1]
+    assert up.solves >= r.solves + 2  # the two deciding extremes, searched at m = 17
+    assert up.hi_starts[j_hi] == r.hi_starts[j_hi] + 1
+    assert up.lo_starts[j_lo] == r.lo_starts[j_lo] + 1
+    assert np.all(up.hi >= r.hi * (1 - 1e-9)) and np.all(up.lo <= r.lo * (1 + 1e-9))
+    assert not up.overlap(T_FAR)[0]
+
+
+@pytest.mark.slow
+def test_a_case_whose_ranges_do_not_overlap_below_the_last_m_skips_its_design(far):
+    """The ladder (10, 17): not found at m = 10, its ranges there do not overlap and neither do
+    the deciding extremes searched again at m = 17, so m = 17 is tried by its ranges only: the
+    modes are m = 10's, carried, and the case says why at m = 17."""
+    p, coarse, _ = far
+    d, mo, tried = design_auto(p, coarse, ["equalize", "shortest"], sequence=(10, 17))
+    assert [t.m for t in tried] == [10, 17] and mo.m == 17 and d.m == 17
+    assert set(tried[-1].outcome.values()) == {"ranges do not overlap"}
+    assert d.ranges.coarse_m == 10 and not d.ranges.overlap(T_FAR)[0]
+    for c in d.cases.values():  # carried to m = 17 and verified there
+        assert c.x.size == mo.initial_x().size
+        assert c.verification.af == pytest.approx(p.verify(mo, c.x).af, rel=1e-12)
