@@ -208,6 +208,9 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
         "af_reachable_starts": None if design.ranges is None or not design.ranges.starts_known
         else [
             [int(a), int(b)] for a, b in zip(design.ranges.lo_starts, design.ranges.hi_starts)],
+        # the lower m whose searches the ranges carry (motion.verdict); null: this m's only
+        "af_reachable_from_m": None if design.ranges is None else getattr(design.ranges,
+                                                                          "coarse_m", None),
         "bound": bound,
         "bound_fraction": None if bound is None or status != FOUND else level / bound["level_per_h"],
         "routes": [vars(r) for r in design.routes.get(name, [])],

@@ -18,7 +18,8 @@ goes up
 Every m of the sequence nests the knots of the one before (m - 3 spans: 7, 14, 28), so knot
 insertion carries a motion over exactly (:meth:`SplineMotion.carry`, 1e-15 rad measured): a
 higher m contains every motion of a lower one, its reachable ranges contain theirs, and the
-joints' ranges are computed once, at the m kept, from every motion met on the way.
+joints' ranges are computed at the m kept, from every motion met on the way; a case not found
+below the last m has them searched at the m below first and carried up (:mod:`motion.verdict`).
 """
 
 from __future__ import annotations
@@ -106,24 +107,26 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 seed: int = 0, sequence=AUTO_CONTROL_POINTS) -> tuple[Design, SplineMotion, list[Trial]]:
     """The design of one case with m chosen along ``sequence``; returns the design kept, its
     motion (its m) and every m tried. ``ranges`` as for :func:`motion.testmode.design`,
-    computed once, at the m kept."""
+    computed at the m kept, and for a case not found below the last m first there
+    (:mod:`motion.verdict`: if they do not overlap at the last m either, it has no design)."""
     tried: list[Trial] = []
     best = best_motion = None
     settled = False  # some m's design found every objective by its own routes
     want = bool(ranges or (ranges is None and "shortest" in objectives))
-    below = None  # (the last m, the ranges of the m below carried to it): motion.verdict
+    below = None  # m -> the ranges of the m below the last, there and carried up (motion.verdict)
     for m in sequence:
         mo = ladder_motion(p, motion, m)
         cap = _maxiter(m, sequence)
         if want and m == sequence[-1] and best is not None and not _all_found(best):
             t0 = time.perf_counter()
-            up, why = decided_below(p, best, best_motion, mo, range_starts(best_motion, best),
-                                    seed=seed, perturbed=_perturbed(best_motion))
-            below = (m, up)
+            r, up, why = decided_below(p, best_motion, mo, range_starts(best_motion, best),
+                                       seed=seed, perturbed=_perturbed(best_motion))
+            below = {best_motion.m: r, m: up}
             if why is not None:  # impossible at the last m without its design
                 best, best_motion = impossible_at(p, best, best_motion, mo, up), mo
+                # its wall: the searches at m, not the m below's (the ranges' counters hold both)
                 tried.append(Trial(m, {k: why for k in best.cases}, None,
-                                   time.perf_counter() - t0))
+                                   time.perf_counter() - t0 - r.wall_s))
                 break
         if settled and _all_found(best):
             if m > CLIMB_MAX_M:
@@ -152,13 +155,19 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     if want and best.ranges is None:
         # only what decides (motion.ranges.reachable, lazy): the bound, and for a case not
         # found the minima until the ranges overlap or the deciding extremes were searched;
-        # the m below's extremes, carried up, widen them (motion.verdict)
-        add_ranges(p, best_motion, best, seed=seed, minima=not _all_found(best),
-                   perturbed=_perturbed(best_motion), maxiter=_maxiter(best_motion.m, sequence),
-                   lazy=True, witnesses=_witnesses(below, best_motion))
-        if _witnesses(below, best_motion):  # the m below's searches are this case's work too
-            for k in ("solves", "iterations", "wall_s"):
-                setattr(best.ranges, k, getattr(best.ranges, k) + getattr(below[1], k))
+        # the m below's, searched before the last m (motion.verdict), are kept at that m and
+        # widen the last m's, carried up
+        kw = dict(seed=seed, minima=not _all_found(best), perturbed=_perturbed(best_motion),
+                  maxiter=_maxiter(best_motion.m, sequence), lazy=True)
+        if below is not None and best_motion.m != max(below):  # the m below kept: its own
+            add_ranges(p, best_motion, best, ranges=below[best_motion.m], **kw)
+        elif below is not None:
+            up = below[best_motion.m]
+            add_ranges(p, best_motion, best, witnesses=_motions(up), **kw)
+            for k in ("solves", "iterations", "wall_s"):  # the m below's searches: work too
+                setattr(best.ranges, k, getattr(best.ranges, k) + getattr(up, k))
+        else:
+            add_ranges(p, best_motion, best, **kw)
         if not _all_found(best):
             _together(p, best_motion, best)
         finish(p, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
@@ -184,12 +193,8 @@ def _perturbed(mo: SplineMotion) -> int:
     return PERTURBED_STARTS if mo.m <= CLIMB_MAX_M else 0
 
 
-def _witnesses(below, mo: SplineMotion) -> list:
-    """The motions of the ranges carried up from the m below (``(m, ranges)``), if they are
-    motions of ``mo`` (the m kept is the last one)."""
-    if below is None or below[0] != mo.m:
-        return []
-    r = below[1]
+def _motions(r) -> list:
+    """The motions of ranges ``r``: each joint's extremes and the closest motion together."""
     return [x for x in r.lo_x + r.hi_x + [r.closest_x] if x is not None]
 
 

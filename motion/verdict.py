@@ -75,20 +75,18 @@ def from_extremes(p: Problem, motion: SplineMotion, ranges: JointRanges) -> None
     _lazy(ranges, p.T_n_h, _FromExtremes(p, motion, [], ranges, 0, 0, af0), minima=True)
 
 
-def decided_below(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMotion,
-                  starts: list, *, seed: int, perturbed: int) -> tuple[JointRanges, str | None]:
-    """The ranges of design ``d`` (not found at ``coarse``, from ``starts``) searched at
-    ``coarse``, carried to ``fine`` and searched there as the module says; and why the case is
-    impossible at ``fine`` (None: the last m's design is still to run)."""
+def decided_below(p: Problem, coarse: SplineMotion, fine: SplineMotion,
+                  starts: list, *, seed: int, perturbed: int
+                  ) -> tuple[JointRanges, JointRanges, str | None]:
+    """The ranges of a design not found at ``coarse`` (from ``starts``: its start motion and
+    modes) searched there, the same carried to ``fine`` and searched there as the module says,
+    and why the case is impossible at ``fine`` (None: the last m's design is still to run)."""
     r = reachable(p, coarse, starts, seed=seed, perturbed=perturbed, lazy=True)
-    for c in d.cases.values():
-        if c.feasible:
-            r.add(c.x, c.verification.af)
     up = carried(p, coarse, fine, r)
     if r.overlap(p.T_n_h)[0]:
-        return up, None
+        return r, up, None
     from_extremes(p, fine, up)
-    return up, (None if up.overlap(p.T_n_h)[0] else "ranges do not overlap")
+    return r, up, (None if up.overlap(p.T_n_h)[0] else "ranges do not overlap")
 
 
 def impossible_at(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMotion,
