@@ -114,8 +114,8 @@ def _apart_reason(ranges: JointRanges, T_n, names, j_hi: int) -> str:
     a = np.asarray(ranges.closest_af) / T_n
     lo, hi = int(np.argmin(a)), int(np.argmax(a))
     return (f"each joint's reachable range overlaps the others' (up to a level set by "
-            f"{names[j_hi]}, AF {ranges.hi[j_hi]:.3g} at best alone{_carried_words(ranges)}), "
-            f"but not together: from {ranges.closest_starts} starts the closest motion found within every limit has "
+            f"{names[j_hi]}, AF {ranges.hi[j_hi]:.3g} at best alone), but not together: from "
+            f"{ranges.closest_starts} starts the closest motion found within every limit has "
             f"{names[lo]} at AF {ranges.closest_af[lo]:.3g} while {names[hi]} is at AF "
             f"{ranges.closest_af[hi]:.3g}, {ranges.closest_ratio:.3g}x apart in test time "
             f"(equal life needs 1x; a search ending {APART:g}x or more apart counts as "
@@ -138,6 +138,10 @@ def _with_m(name: str, status: str, reason: str, advice: list, d: Design,
     if status == FOUND:
         return f"{reason}; found at {at}" + (f" ({words})" if words else ""), advice
     tried = ", ".join(str(t.m) for t in d.m_tried)
+    below = getattr(d.ranges, "coarse_m", None)
+    if below is not None:  # decided by its ranges at d.m (motion.verdict)
+        at += (f", the m = {below} modes carried up: m = {d.m} was decided by its ranges, "
+               "with no design of its own")
     advice = [a.replace(", more control points", "") for a in advice
               if not a.startswith("more control points")]
     return f"{reason} (tried m = {tried}; shown: {at})", advice

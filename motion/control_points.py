@@ -159,15 +159,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
         # widen the last m's, carried up
         kw = dict(seed=seed, minima=not _all_found(best), perturbed=_perturbed(best_motion),
                   maxiter=_maxiter(best_motion.m, sequence), lazy=True)
-        if below is not None and best_motion.m != max(below):  # the m below kept: its own
-            add_ranges(p, best_motion, best, ranges=below[best_motion.m], **kw)
-        elif below is not None:
-            up = below[best_motion.m]
-            add_ranges(p, best_motion, best, witnesses=_motions(up), **kw)
-            for k in ("solves", "iterations", "wall_s"):  # the m below's searches: work too
-                setattr(best.ranges, k, getattr(best.ranges, k) + getattr(up, k))
-        else:
-            add_ranges(p, best_motion, best, **kw)
+        _final_ranges(p, best_motion, best, below, kw)
         if not _all_found(best):
             _together(p, best_motion, best)
         finish(p, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
@@ -191,6 +183,26 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
 def _perturbed(mo: SplineMotion) -> int:
     """Seeded perturbed starts of the ranges at ``mo``'s m (none above CLIMB_MAX_M)."""
     return PERTURBED_STARTS if mo.m <= CLIMB_MAX_M else 0
+
+
+def _final_ranges(p: Problem, mo: SplineMotion, d: Design, below, kw: dict) -> None:
+    """The ranges of the design kept (:func:`motion.testmode.add_ranges`); ``below`` (m ->
+    ranges, or None) holds what :func:`motion.verdict.decided_below` searched before the last m:
+    at the m below, if that m is kept, they are its ranges (unless only the last m's searches
+    made them overlap: then searched afresh); at the last m, their motions widen its ranges and
+    their searches count as its work."""
+    if below is None:
+        add_ranges(p, mo, d, **kw)
+        return
+    top = below[max(below)]
+    if mo.m != max(below):
+        r = below[mo.m]
+        own = r if r.overlap(p.T_n_h)[0] or not top.overlap(p.T_n_h)[0] else None
+        add_ranges(p, mo, d, ranges=own, **kw)
+        return
+    add_ranges(p, mo, d, witnesses=_motions(top), **kw)
+    for k in ("solves", "iterations", "wall_s"):
+        setattr(d.ranges, k, getattr(d.ranges, k) + getattr(top, k))
 
 
 def _motions(r) -> list:

@@ -32,6 +32,8 @@ from __future__ import annotations
 import copy
 from dataclasses import replace
 
+import numpy as np
+
 from .modes import Design
 from .problem import Problem
 from .ranges import JointRanges, _lazy, _Rounds, reachable, witnessed
@@ -85,6 +87,8 @@ def decided_below(p: Problem, coarse: SplineMotion, fine: SplineMotion,
     up = carried(p, coarse, fine, r)
     if r.overlap(p.T_n_h)[0]:
         return r, up, None
+    if not (np.all(np.isfinite(r.lo)) and np.all(np.isfinite(r.hi))):
+        return r, up, None  # a joint with no motion within every limit: the design may find one
     from_extremes(p, fine, up)
     return r, up, (None if up.overlap(p.T_n_h)[0] else "ranges do not overlap")
 

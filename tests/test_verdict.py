@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from altplan.study import build_robot, load_study, poses_rad
-from motion.control_points import design_auto
+from motion.control_points import _final_ranges, design_auto
+from motion.modes import Design
 from motion.objective import Safeguards
 from motion.problem import Problem
 from motion.ranges import reachable
@@ -66,3 +67,22 @@ def test_a_case_whose_ranges_do_not_overlap_below_the_last_m_skips_its_design(fa
     for c in d.cases.values():  # carried to m = 17 and verified there
         assert c.x.size == mo.initial_x().size
         assert c.verification.af == pytest.approx(p.verify(mo, c.x).af, rel=1e-12)
+
+
+def test_the_ranges_searched_below_the_last_m_are_kept_or_widen_the_last_ms(far):
+    """What the ladder does with the m below's ranges after the last m's design
+    (control_points._final_ranges): that m kept, they are its ranges; the last m kept, their
+    motions widen its ranges and their searches count as its work."""
+    p, coarse, fine = far
+    r = reachable(p, coarse, [coarse.initial_x()], lazy=True, perturbed=0)
+    up = carried(p, coarse, fine, r)
+    kw = dict(seed=0, minima=True, perturbed=0, maxiter=100, lazy=True)
+    kept = Design({})
+    _final_ranges(p, coarse, kept, {10: r, 17: up}, kw)
+    assert kept.ranges is r
+    last, alone = Design({}), Design({})
+    _final_ranges(p, fine, last, {10: r, 17: up}, kw)
+    _final_ranges(p, fine, alone, None, kw)
+    assert np.all(last.ranges.hi >= up.hi * (1 - 1e-9))
+    assert np.all(last.ranges.lo <= up.lo * (1 + 1e-9))
+    assert last.ranges.solves == alone.ranges.solves + up.solves
