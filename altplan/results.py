@@ -61,8 +61,8 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
         bound, j_hi = ranges.level_bound(T_n)
         if not ok:
             reason = (f"the reachable ranges found ({ranges.solves} searches from several starts "
-                      f"per joint{_carried_words(ranges)}) do not overlap: {names[j_lo]} got no lower than AF "
-                      f"{ranges.lo[j_lo]:.3g} (T_accel {T_n[j_lo] / ranges.lo[j_lo]:.4g} h) while "
+                      f"per joint{_carried_words(ranges)}) do not overlap: {names[j_lo]} got no "
+                      f"lower than AF {ranges.lo[j_lo]:.3g} (T_accel {T_n[j_lo] / ranges.lo[j_lo]:.4g} h) while "
                       f"{names[j_hi]} got no higher than AF {ranges.hi[j_hi]:.3g} (T_accel "
                       f"{T_n[j_hi] / ranges.hi[j_hi]:.4g} h)")
             return IMPOSSIBLE, reason, [
