@@ -15,7 +15,8 @@ flange axis, t_f = 1.8 s; not found at m = 10 and 17):
 
 So a case not found at the m below the last gets its ranges there (lazy, as at the m kept; 135
 s on that case), carried to the last m as motions met (:func:`carried`). If they do not
-overlap, the deciding extremes (the weakest joint's maximum, the highest minimum) are searched
+overlap, the joints are also searched together there (as a case not found at the m kept is: the
+band's motions widen the ranges), and the deciding extremes (the weakest joint's maximum, the highest minimum) are searched
 again at the last m, each from its carried extreme (:func:`from_extremes`); if they still do
 not overlap, the case is ``impossible`` at the last m without its design, its modes the lower
 m's, carried. Otherwise the last m's design runs as before, and the carried extremes widen its
@@ -36,7 +37,7 @@ import numpy as np
 
 from .modes import Design
 from .problem import Problem
-from .ranges import JointRanges, _lazy, _Rounds, reachable, witnessed
+from .ranges import JointRanges, _lazy, _Rounds, closest, reachable, witnessed
 from .solver import drake_checked
 from .trajectory import SplineMotion
 
@@ -45,8 +46,9 @@ def carried(p: Problem, coarse: SplineMotion, fine: SplineMotion,
             ranges: JointRanges) -> JointRanges:
     """``ranges`` searched at ``coarse``, as ranges of ``fine`` (nesting knots: the same curves,
     re-verified at 1 ms). Their searches' counts are kept and marked as ``coarse.m``'s; their
-    closest motion together is a motion met at ``fine``, not yet a search there (so a band
-    converged at ``coarse`` does not make ``fine``'s joints apart)."""
+    closest motion together is a motion met at ``fine`` and its searches' count is kept, but
+    not their convergence (a band converged at ``coarse`` does not make ``fine``'s joints
+    apart: ``closest_converged`` speaks for searches at ``fine``)."""
     lift = [None if x is None else fine.carry(coarse, x) for x in ranges.lo_x + ranges.hi_x]
     out = witnessed(p, fine, [x for x in lift if x is not None])
     for name in ("lo_searched", "hi_searched", "lo_starts", "hi_starts", "solves",
@@ -56,6 +58,7 @@ def carried(p: Problem, coarse: SplineMotion, fine: SplineMotion,
     if ranges.closest_x is not None:
         x = fine.carry(coarse, ranges.closest_x)
         out.met(x, p.verify(fine, x), p.T_n_h)
+        out.closest_starts = ranges.closest_starts
     return out
 
 
@@ -84,11 +87,17 @@ def decided_below(p: Problem, coarse: SplineMotion, fine: SplineMotion,
     modes) searched there, the same carried to ``fine`` and searched there as the module says,
     and why the case is impossible at ``fine`` (None: the last m's design is still to run)."""
     r = reachable(p, coarse, starts, seed=seed, perturbed=perturbed, lazy=True)
+    finite = np.all(np.isfinite(r.lo)) and np.all(np.isfinite(r.hi))
+    if finite and not r.overlap(p.T_n_h)[0]:
+        # searched together too, as a case not found at the m kept is: the band's motions
+        # widen every joint's range (robustness seed 2's UR10 case08: the elbow below its
+        # searched minimum), and its figure is in results.json
+        closest(p, coarse, _unique(starts + [r.hi_x[r.level_bound(p.T_n_h)[1]]]), r)
     up = carried(p, coarse, fine, r)
-    if r.overlap(p.T_n_h)[0]:
+    if not finite or r.overlap(p.T_n_h)[0]:
+        # overlap: the last m's design decides; a joint with no motion within every limit:
+        # that design may find one
         return r, up, None
-    if not (np.all(np.isfinite(r.lo)) and np.all(np.isfinite(r.hi))):
-        return r, up, None  # a joint with no motion within every limit: the design may find one
     from_extremes(p, fine, up)
     return r, up, (None if up.overlap(p.T_n_h)[0] else "ranges do not overlap")
 
@@ -102,3 +111,12 @@ def impossible_at(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMotio
         cases[name] = drake_checked(p.robot, fine, replace(c, x=x, verification=p.verify(fine, x)))
     return replace(d, cases=cases, ranges=ranges, unfinished=None)
 
+
+def _unique(xs: list) -> list:
+    """``xs`` without None and repeats (by value)."""
+    seen, out = set(), []
+    for x in xs:
+        if x is not None and x.tobytes() not in seen:
+            seen.add(x.tobytes())
+            out.append(x)
+    return out
