@@ -36,7 +36,7 @@ from .modes import Design, Route, _found, _level, _with_totals
 from .testmode import (add_ranges, design, equalize_as_shortest, equalize_route, finish,
                        improve_from, range_starts)
 from .trajectory import SplineMotion
-from .verdict import decided_below, impossible_at
+from .verdict import decided_below, impossible_at, together_starts
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
 MIN_GAIN = 0.03  # a shortest level gaining less than 3 % at the next m ends the climb
@@ -303,13 +303,7 @@ def _together(p: Problem, mo: SplineMotion, d: Design) -> None:
     not found tried again from the closest motion (a band within 15 % gave the UR5 + 4 kg case a found
     shortest mode at m = 17)."""
     r = d.ranges
-    weak = r.level_bound(p.T_n_h)[1]
-    starts, keys = [], set()
-    for x in range_starts(mo, d) + [r.hi_x[weak]]:
-        if x is not None and x.tobytes() not in keys:
-            keys.add(x.tobytes())
-            starts.append(x)
-    closest(p, mo, starts, r)
+    closest(p, mo, together_starts(p, range_starts(mo, d), r), r)
     if r.closest_x is None or r.closest_ratio >= APART:  # converged or not: too far to polish
         return
     name = f"the closest motion found (levels within {r.closest_ratio:.3g}x)"

@@ -92,7 +92,7 @@ def decided_below(p: Problem, coarse: SplineMotion, fine: SplineMotion,
         # searched together too, as a case not found at the m kept is: the band's motions
         # widen every joint's range (robustness seed 2's UR10 case08: the elbow below its
         # searched minimum), and its figure is in results.json
-        closest(p, coarse, _unique(starts + [r.hi_x[r.level_bound(p.T_n_h)[1]]]), r)
+        closest(p, coarse, together_starts(p, starts, r), r)
     up = carried(p, coarse, fine, r)
     if not finite or r.overlap(p.T_n_h)[0]:
         # overlap: the last m's design decides; a joint with no motion within every limit:
@@ -112,10 +112,11 @@ def impossible_at(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMotio
     return replace(d, cases=cases, ranges=ranges, unfinished=None)
 
 
-def _unique(xs: list) -> list:
-    """``xs`` without None and repeats (by value)."""
+def together_starts(p: Problem, starts: list, r: JointRanges) -> list:
+    """The starts of a search together: ``starts`` and the motion maximising the weakest
+    joint, each once (by value)."""
     seen, out = set(), []
-    for x in xs:
+    for x in list(starts) + [r.hi_x[r.level_bound(p.T_n_h)[1]]]:
         if x is not None and x.tobytes() not in seen:
             seen.add(x.tobytes())
             out.append(x)
