@@ -26,7 +26,6 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 
-from .clearance_guard import Guard
 from .sampled_distances import lever_arms, sampled_distances
 from .trajectory import peak_windows
 from .urdf import rpy_matrix
@@ -345,8 +344,7 @@ class ClearanceGrid:
     starts from are constraints of that solve (UR5 with its payload, t_f = 2 s: 7 of 30 pairs
     from the uniform motion); the 1 ms verification checks every pair, and a pair it finds too
     close is active in the re-solve that follows (:func:`motion.solver.optimize`), since that
-    starts from the motion that came too close. The other pairs are kept out of collision by
-    one row per window (:class:`motion.clearance_guard.Guard`), after the pairs' own rows.
+    starts from the motion that came too close.
     """
 
     ACTIVE_MARGIN_M = 0.10
@@ -365,7 +363,6 @@ class ClearanceGrid:
                                                   peak_windows(spans, WINDOWS_PER_SPAN))
                         if w.size]
         self.active = None  # pair indices, chosen at the first evaluation (the solve's start)
-        self.guard = None  # the other pairs' rows (motion.clearance_guard), made with it
         self._key = None
 
     def _distances(self, x) -> np.ndarray:
@@ -374,32 +371,25 @@ class ClearanceGrid:
             Q = self.motion.control_points(x) @ self.B_all.T
             if self.active is None:
                 D = self.scene.distances(Q)
-                near = D.min(axis=1) < self.required_m + self.ACTIVE_MARGIN_M
-                self.active = np.flatnonzero(near)
-                self.guard = Guard(self.scene, np.flatnonzero(~near), D[~near], Q,
-                                   self.required_m, self.windows)
+                self.active = np.flatnonzero(D.min(axis=1) < self.required_m
+                                             + self.ACTIVE_MARGIN_M)
                 D = D[self.active]
             else:
                 D = self.scene.distances(Q, self.active)
             self._key, self._D, self._Q = key, D, Q
-            self._C = self.guard.capped(Q)
         return self._D
 
     def values(self, x) -> np.ndarray:
         D = self._distances(x)
-        own = [D[:, w].min(axis=1) - self.required_m for w in self.windows] if D.shape[0] else []
-        return np.concatenate(own + [self.guard.rows(self._C)])
+        if not D.shape[0]:
+            return np.zeros(0)
+        return np.concatenate([D[:, w].min(axis=1) for w in self.windows]) - self.required_m
 
     def jacobian(self, x) -> np.ndarray:
         D = self._distances(x)
         n, nf = self.motion.n, self.motion.n_free
         P, W = D.shape[0], len(self.windows)
-        J = np.zeros((P * W + W, n * nf))
-        for w, near in enumerate(self.guard.nearest(self._C)):  # the guard's rows, last
-            if near is not None:
-                pair, k = near
-                _, g = self.scene.gradients(self._Q[:, k], [pair])
-                J[P * W + w] = (g[0][:, None] * self.B[k][None, :]).reshape(-1)
+        J = np.zeros((P * W, n * nf))
         if not P:
             return J
         # the sample of each (window, pair) minimum; one query per distinct sample
