@@ -124,9 +124,11 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
             below = {best_motion.m: r, m: up}
             if why is not None:  # impossible at the last m without its design
                 best, best_motion = impossible_at(p, best, best_motion, mo, up), mo
-                # its wall: the searches at m, not the m below's (the ranges' counters hold both)
+                # its wall: what is not its ranges' (carrying, verifying): their searches, here
+                # and at the m below, are the ranges' wall (``up`` counts both), as for any m
+                # (seed 17 case06: 264 s counted twice had made the time shares add up to 113 %)
                 tried.append(Trial(m, {k: why for k in best.cases}, None,
-                                   time.perf_counter() - t0 - r.wall_s))
+                                   time.perf_counter() - t0 - up.wall_s))
                 break
         if settled and _all_found(best):
             if m > CLIMB_MAX_M:

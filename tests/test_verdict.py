@@ -5,6 +5,7 @@ motion can give both joints the same accelerated test time, so the ranges do not
 m (a fixture where the verdict is known, not a tuned case).
 """
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -60,8 +61,13 @@ def test_a_case_whose_ranges_do_not_overlap_below_the_last_m_skips_its_design(fa
     the deciding extremes searched again at m = 17, so m = 17 is tried by its ranges only: the
     modes are m = 10's, carried, and the case says why at m = 17."""
     p, coarse, _ = far
+    t0 = time.perf_counter()
     d, mo, tried = design_auto(p, coarse, ["equalize", "shortest"], sequence=(10, 17))
+    wall = time.perf_counter() - t0
     assert [t.m for t in tried] == [10, 17] and mo.m == 17 and d.m == 17
+    # each second counted once: the range searches are the ranges' wall, not m = 17's
+    assert 0 <= tried[-1].wall_s < d.ranges.wall_s
+    assert sum(t.wall_s for t in tried) + d.ranges.wall_s <= wall
     assert set(tried[-1].outcome.values()) == {"ranges do not overlap"}
     assert d.ranges.coarse_m == 10 and not d.ranges.overlap(T_FAR)[0]
     for c in d.cases.values():  # carried to m = 17 and verified there
