@@ -77,6 +77,16 @@ def _with_totals(chosen: CaseResult, attempts: list[CaseResult], note: str = "")
     return replace(chosen, solve=total)
 
 
+def distinct(motions) -> list[np.ndarray]:
+    """``motions`` each once (by value), in order; None left out."""
+    seen, out = set(), []
+    for x in motions:
+        if x is not None and x.tobytes() not in seen:
+            seen.add(x.tobytes())
+            out.append(x)
+    return out
+
+
 def _found(c: CaseResult) -> bool:
     return bool(c.converged_equal and c.feasible)
 

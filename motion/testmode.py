@@ -32,7 +32,7 @@ from .robot import Robot
 from .load import LoadModel
 # Design and Route live in motion.modes; importing them here also keeps the partial results of
 # earlier runs (pickled as motion.testmode.Design) loadable by --resume
-from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals
+from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals, distinct
 from .solver import MAXITER, CaseResult, drake_checked, solve
 from .trajectory import SplineMotion
 
@@ -347,13 +347,8 @@ def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
     each once (a shortest case may be the equalize mode: :func:`equalize_as_shortest`); and
     the uniform motion too when the auto-m ladder started the routes elsewhere (outside a
     limit, it is still a start for the extremes: ``SplineMotion.start_carried_from_m``)."""
-    out, seen = [], set()
     own = [motion.uniform_x()] if getattr(motion, "start_carried_from_m", None) else []
-    for x in [motion.initial_x()] + own + [c.x for c in d.cases.values() if c.feasible]:
-        if x.tobytes() not in seen:
-            seen.add(x.tobytes())
-            out.append(x)
-    return out
+    return distinct([motion.initial_x()] + own + [c.x for c in d.cases.values() if c.feasible])
 
 
 def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,

@@ -15,12 +15,13 @@ flange axis, t_f = 1.8 s; not found at m = 10 and 17):
 
 So a case not found at the m below the last gets its ranges there (lazy, as at the m kept; 135
 s on that case), carried to the last m as motions met (:func:`carried`). If they do not
-overlap, the joints are also searched together there (as a case not found at the m kept is: the
-band's motions widen the ranges), and the deciding extremes (the weakest joint's maximum, the highest minimum) are searched
-again at the last m, each from its carried extreme (:func:`from_extremes`); if they still do
-not overlap, the case is ``impossible`` at the last m without its design, its modes the lower
-m's, carried. Otherwise the last m's design runs as before, and the carried extremes widen its
-ranges (case01's overlap is then the m = 17 motions', and its minima need no search).
+overlap, the joints are also searched together there (as a case not found at the m kept is:
+the band's motions widen the ranges), and the deciding extremes (the weakest joint's maximum,
+the highest minimum) are searched again at the last m, each from its carried extreme
+(:func:`from_extremes`); if they still do not overlap, the case is ``impossible`` at the last m
+without its design, its modes the lower m's, carried. Otherwise the last m's design runs as
+before, and the carried extremes widen its ranges (case01's overlap is then the m = 17
+motions', and its minima need no search).
 
 Not done: deciding joints that overlap one by one but stay apart together the same way. Both
 such probes (seed 15 case01 and case03, 85x and 29x apart together at m = 17, converged) ran the
@@ -35,7 +36,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .modes import Design
+from .modes import Design, distinct
 from .problem import Problem
 from .ranges import JointRanges, _lazy, _Rounds, closest, reachable, witnessed
 from .solver import drake_checked
@@ -115,9 +116,4 @@ def impossible_at(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMotio
 def together_starts(p: Problem, starts: list, r: JointRanges) -> list:
     """The starts of a search together: ``starts`` and the motion maximising the weakest
     joint, each once (by value)."""
-    seen, out = set(), []
-    for x in list(starts) + [r.hi_x[r.level_bound(p.T_n_h)[1]]]:
-        if x is not None and x.tobytes() not in seen:
-            seen.add(x.tobytes())
-            out.append(x)
-    return out
+    return distinct(list(starts) + [r.hi_x[r.level_bound(p.T_n_h)[1]]])
