@@ -42,6 +42,22 @@ def test_distance_gradients_match_finite_differences():
         assert np.max(np.abs(G - fd)) < 1e-4 * max(1.0, np.abs(G).max())
 
 
+def test_gradient_rows_are_each_configurations_own():
+    """Rows asked at several configurations at once (the clearance Jacobian's one query per
+    sample) are each that configuration's distance and gradient, in the order asked."""
+    _, robot = _robot()
+    scene = robot_scene(robot)
+    Q = np.random.default_rng(4).uniform(-2, 2, (robot.dof, 3))
+    cols = [2, 0, 2, 1, 0]
+    pairs = [0, 3, scene.n_pairs - 1, 3, 1]
+    d, G = scene.gradient_rows(Q, cols, pairs)
+    for r, (k, p) in enumerate(zip(cols, pairs)):
+        d1, g1 = scene.gradients(Q[:, k], [p])
+        assert d[r] == pytest.approx(d1[0], abs=1e-12)
+        assert np.allclose(G[r], g1[0], atol=1e-12)
+        assert d[r] == pytest.approx(scene.distances(Q[:, k:k + 1])[p, 0], abs=1e-9)
+
+
 def test_clearance_constraint_jacobian_matches_finite_differences():
     study, robot = _robot()
     scene = robot_scene(robot)
