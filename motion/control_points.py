@@ -57,6 +57,10 @@ LOW_M_MAXITER = 250
 # rose 2.6 % by iteration 300; 30 stopped it on that step, 60 at iteration 350 of 393 with the
 # level 0.013 % lower.
 SETTLE_ITERATIONS = 60
+# An auto-m case's solves (every objective) stop once their iterates stopped moving over this
+# many iterations (motion.solver.solve's ``stall``). Measured with 30 (robustness seed 17, four
+# cases): see motion.solver.STALL_STEP.
+STALL_ITERATIONS = 30
 
 
 @dataclass

@@ -30,6 +30,9 @@ class Problem:
     # Shortest solves stop once their level settled over this many iterations (0: SLSQP's own
     # test, as in the paper; motion.solver.solve)
     settle_iterations: int = 0
+    # every solve stops, unconverged, once its iterates stopped moving over this many
+    # iterations (0: never; motion.solver.solve's ``stall``)
+    stall_iterations: int = 0
 
     def __post_init__(self):
         T = np.asarray(self.T_n_h, dtype=float) * np.ones(self.robot.dof)
@@ -41,6 +44,7 @@ class Problem:
         the ranges solve on a coarser grid)."""
         kw.setdefault("dt_s", self.dt_s)
         kw.setdefault("settle", self.settle_iterations)
+        kw.setdefault("stall", self.stall_iterations)
         return optimize(self.robot, motion, stages, self.T_n_h, self.safeguards, **kw)
 
     def check(self) -> dict:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 import warnings
+from collections import deque
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -46,6 +47,10 @@ class _Done(Exception):
     """Raised from SLSQP's callback when the objective says it has learnt what it needed."""
 
 
+class _Stalled(Exception):
+    """Raised from SLSQP's callback when its iterates stopped moving (``stall``)."""
+
+
 # A level-maximising solve (``objective.settles``: Shortest) may stop once its level has
 # settled: over ``settle`` iterations every iterate's s = log level stayed within SETTLE_GAIN
 # (0.1 %), and the current one is within every constraint (inequalities >= -SETTLE_TOL,
@@ -57,6 +62,30 @@ class _Done(Exception):
 SETTLE_GAIN = 1e-3
 SETTLE_TOL = 1e-6
 SETTLE_EQ_TOL = 1e-4
+# Any solve may stop, unconverged, once its iterates stopped moving outside its constraints:
+# over ``stall`` iterations every iterate stayed within STALL_STEP (Euclidean, in z: radians
+# and the log level) of the current one, which is not within every constraint (one that is, is
+# for SLSQP's own test or the settle rule). SLSQP is then stuck at a point whose linearised
+# constraints it cannot meet, and runs on to its iteration limit. Measured (robustness seed 17
+# case09, UR10 with 2.45 kg at 5.0 s): three Shortest solves at m = 10 went back to their start
+# (equal-life residual 1.84 in log AF, a limit 0.16 over) and sat there for 176-213 of their
+# 250 iterations, 21 s each; 7 of the case's 53 solves would stop, 61 s of its 181 s; after the
+# point where they would, no iterate moved more than 0.0018 nor the level more than 4e-4.
+STALL_STEP = 1e-3
+STALLED = "stopped: no iterate moved"  # how a stalled solve's message begins
+
+
+class StallWatch:
+    """Whether the last ``n`` iterates (and the one before them) all lie within
+    :data:`STALL_STEP` of the newest (``n`` = 0: never)."""
+
+    def __init__(self, n: int):
+        self.n, self.recent = n, deque(maxlen=n + 1)
+
+    def stalled(self, z) -> bool:
+        self.recent.append(np.array(z, float))
+        return bool(self.n and len(self.recent) > self.n and max(
+            np.linalg.norm(zi - self.recent[-1]) for zi in self.recent) < STALL_STEP)
 
 
 def _within(cons, z) -> bool:
@@ -70,18 +99,21 @@ def _within(cons, z) -> bool:
 
 
 def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
-          settle: int = 0) -> SolveResult:
+          settle: int = 0, stall: int = 0) -> SolveResult:
     """Minimize ``objective`` from ``x0`` with SLSQP; never raises on non-convergence.
 
     An objective may end a solve early at an accepted iterate (``objective.done(z)``, e.g. a
     per-joint minimum already far below anything that matters); that counts as converged. With
     ``settle`` > 0 an objective that ``settles`` ends at an iterate within every constraint
     once its level moved less than :data:`SETTLE_GAIN` over ``settle`` iterations; that counts
-    as converged too (its message says so).
+    as converged too (its message says so). With ``stall`` > 0 a solve whose iterates stayed
+    within :data:`STALL_STEP` of the current one over ``stall`` iterations, and which is not
+    within every constraint, ends there, unconverged (its message says so).
     """
     load = objective.load
     z0 = objective.initial(x0)
     hist_f, hist_af, last = [], [], [z0]
+    watch = StallWatch(stall)
     done = getattr(objective, "done", None)
     cons = objective.constraints()
     settle = settle if getattr(objective, "settles", False) else 0
@@ -90,6 +122,9 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
         hist_f.append(float(objective.fun(z)))
         hist_af.append(load.evaluate(objective.x_of(z), grad=False).af.tolist())
         last[0] = z
+        if watch.stalled(z) and not _within(cons, z):
+            raise _Stalled(f"{STALLED} more than {STALL_STEP:g} in {stall} iterations, "
+                           "outside the constraints (SLSQP stalled)")
         if done is not None and len(hist_f) > 1 and done(z):
             raise _Done(objective.done_message)
         if settle and len(hist_f) > settle:
@@ -108,10 +143,10 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
                            bounds=objective.bounds(), constraints=cons,
                            callback=callback,
                            options={"maxiter": maxiter, "ftol": ftol or objective.ftol})
-        except _Done as stop:
+        except (_Done, _Stalled) as stop:
             n = len(hist_f) - 1
-            return SolveResult(np.asarray(objective.x_of(last[0])), True, str(stop),
-                               n, n, n, time.perf_counter() - t0, hist_f, hist_af)
+            return SolveResult(np.asarray(objective.x_of(last[0])), isinstance(stop, _Done),
+                               str(stop), n, n, n, time.perf_counter() - t0, hist_f, hist_af)
     wall = time.perf_counter() - t0
     # SciPy's own counts of objective and gradient calls (each also runs the constraints)
     return SolveResult(np.asarray(objective.x_of(res.x)), bool(res.success), str(res.message),
@@ -287,7 +322,8 @@ CLEARANCE_MISS_MAX_M = 0.01
 
 def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, dt_s: float,
              x0=None, maxiter: int = MAXITER, max_rounds: int = 4, check_dt_s: float = 1e-3,
-             verify_drake: bool = True, af_initial=None, settle: int = 0) -> CaseResult:
+             verify_drake: bool = True, af_initial=None, settle: int = 0,
+             stall: int = 0) -> CaseResult:
     """Solve ``stages`` in turn (each warm-starts the next), verify at 1 ms, correct, repeat.
 
     The 10 ms grid (the paper's) misses torque peaks between samples and integrates Eq. (10)
@@ -295,7 +331,8 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     round measures both defects at 1 ms and re-solves the last stage with them folded in:
     torque (and torque-rate) limits scaled by the measured overshoot, and each joint's AF by its
     1 ms / grid ratio. Both change slowly with x, so one or two short warm-started rounds
-    settle them. The result is named after the last stage. ``settle``: see :func:`solve`.
+    settle them. The result is named after the last stage. ``settle``, ``stall``: see
+    :func:`solve`.
     """
     load = LoadModel(robot, motion, dt_s)
     T_n = np.asarray(T_n_h, dtype=float) * np.ones(motion.n)
@@ -308,7 +345,8 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         af_initial = verify(robot, motion, motion.initial_x(), **check).af
     runs = []
     for stage in stages[:-1]:
-        runs.append(solve(stage(load, T_n, safeguards), x, maxiter=min(maxiter, 200)))
+        runs.append(solve(stage(load, T_n, safeguards), x, maxiter=min(maxiter, 200),
+                          stall=stall))
         x = runs[-1].x
     final = stages[-1]
     ones = np.ones(motion.n)
@@ -319,7 +357,7 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     for rounds in range(1, max_rounds + 1):
         guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra)
         runs.append(solve(final(load, T_n / af_ratio, guards), x, maxiter=maxiter,
-                          settle=settle))
+                          settle=settle, stall=stall))
         x = runs[-1].x
         v = verify(robot, motion, x, **check)
         grid = load.evaluate(x, grad=False)

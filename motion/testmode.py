@@ -33,7 +33,7 @@ from .load import LoadModel
 # Design and Route live in motion.modes; importing them here also keeps the partial results of
 # earlier runs (pickled as motion.testmode.Design) loadable by --resume
 from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals, distinct
-from .solver import MAXITER, CaseResult, drake_checked, solve
+from .solver import MAXITER, STALLED, CaseResult, drake_checked, solve
 from .trajectory import SplineMotion
 
 FALLBACK_FRACTIONS = (0.8, 0.6)
@@ -130,7 +130,8 @@ def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0,
     results (work counters)."""
     load = LoadModel(p.robot, motion, p.dt_s)
     T_n = p.T_n_h
-    relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=200))
+    relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=200,
+                            stall=p.stall_iterations))
                for name, x0 in starts]
     # each relaxation's weakest joint, 1 / h on the solve grid (1 ms levels differ by 0.1-0.3 %)
     relaxed = sorted(((name, r, float(np.min(load.evaluate(r.x, grad=False).af / T_n)))
@@ -164,9 +165,10 @@ def _broke_down(c: CaseResult) -> bool:
     the bound, where the case's mode had 9 %. Routes stopped by the iteration limit at CV
     0.12-0.65 (six, in seed 8 case00, seed 9 case03, seed 10 case02 and case07) gained nothing
     through the band and added 12-100 % to their cases' solver evaluations, so they are left as
-    they are; one near equal life is :func:`finish_shortest`'s."""
+    they are; one near equal life is :func:`finish_shortest`'s. A stalled solve
+    (:data:`motion.solver.STALL_STEP`) is one the iteration limit would have stopped later."""
     return (not _found(c) and not c.solve.converged and not c.t_accel_cv <= FINISH_CV
-            and not c.solve.message.startswith("Iteration limit"))
+            and not c.solve.message.startswith(("Iteration limit", STALLED)))
 
 
 def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,

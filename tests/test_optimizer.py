@@ -21,9 +21,10 @@ from motion.drake_model import DrakeInverseDynamics
 from motion.load import LoadModel
 from motion.objective import Equalize, Safeguards, Shortest
 from motion.problem import Problem
-from motion.control_points import SETTLE_ITERATIONS
+from motion.control_points import SETTLE_ITERATIONS, STALL_ITERATIONS
 from motion.relaxations import Reach
-from motion.solver import CV_TARGET, _within, optimize, sample_motion, solve
+from motion.solver import (CV_TARGET, STALL_STEP, StallWatch, _within, optimize, sample_motion,
+                           solve)
 from motion.ranges import PERTURBED_STARTS, reach_joint, reachable, witnessed
 from motion.testmode import design
 from motion.trajectory import SplineMotion
@@ -322,6 +323,31 @@ def test_a_settled_shortest_solve_stops_within_every_constraint_at_its_level(pap
     assert solve(reach, motion.initial_x(), settle=5, maxiter=40).message \
         == solve(reach, motion.initial_x(), maxiter=40).message
 
+
+
+def test_the_stall_watch_fires_only_on_iterates_that_stopped_moving():
+    """``stall``: n iterates and the one before them within STALL_STEP of the newest."""
+    z = np.array([0.3, -1.2, 2.0])
+    w = StallWatch(5)
+    assert not any(w.stalled(z + 0.3 * STALL_STEP * k / 5) for k in range(5))  # 5 of 6 seen
+    assert w.stalled(z + 0.3 * STALL_STEP)  # the sixth, all within STALL_STEP
+    w = StallWatch(5)
+    steps = [w.stalled(z + np.array([0.0, 0.0, 0.6 * STALL_STEP * k])) for k in range(12)]
+    assert not any(steps)  # creeping on: 6 iterates span 3 STALL_STEPs
+    assert not any(StallWatch(0).stalled(z) for _ in range(50))
+
+
+def test_a_stall_rule_leaves_a_moving_solve_as_it_was(paper):
+    """Solves that move, or stand within every constraint, run as without the rule (paper
+    robot, 2 s: equalize converges, a 40-iteration range search stops on its limit)."""
+    _, robot, _, _ = paper
+    motion = _motion(paper, 2.0)
+    guards = Safeguards(np.ones(6))
+    for obj, it in ((Equalize, 500), (Reach.of(0, 1.0), 40)):
+        a, b = (solve(obj(LoadModel(robot, motion, DT), np.ones(6), guards), motion.initial_x(),
+                      maxiter=it, stall=st) for st in (0, STALL_ITERATIONS))
+        assert (a.message, a.iterations) == (b.message, b.iterations)
+        np.testing.assert_array_equal(a.x, b.x)
 
 # ------------------------------------------------------------------ (f) different T_n per joint
 
