@@ -122,9 +122,6 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
         hist_f.append(float(objective.fun(z)))
         hist_af.append(load.evaluate(objective.x_of(z), grad=False).af.tolist())
         last[0] = z
-        if watch.stalled(z) and not _within(cons, z):
-            raise _Stalled(f"{STALLED} more than {STALL_STEP:g} in {stall} iterations, "
-                           "outside the constraints (SLSQP stalled)")
         if done is not None and len(hist_f) > 1 and done(z):
             raise _Done(objective.done_message)
         if settle and len(hist_f) > settle:
@@ -132,6 +129,9 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
             if max(recent) - min(recent) < SETTLE_GAIN and _within(cons, z):
                 raise _Done(f"stopped: the level moved less than {100 * SETTLE_GAIN:g} % in "
                             f"{settle} iterations, within every constraint")
+        if watch.stalled(z) and not _within(cons, z):
+            raise _Stalled(f"{STALLED} more than {STALL_STEP:g} in {stall} iterations, "
+                           "outside the constraints (SLSQP stalled)")
 
     callback(z0)
     t0 = time.perf_counter()
