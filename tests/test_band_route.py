@@ -89,12 +89,15 @@ def test_the_band_reaches_equal_life_where_shortest_broke_down():
     load = LoadModel(p.robot, motion, p.dt_s)
     relaxed = solve(MaxMin(load, p.T_n_h, p.safeguards), motion.initial_x(), maxiter=200)
     kw = dict(x0=relaxed.x, verify_drake=False)
-    # the failure the route is for (without it this test cannot pass), as SLSQP's own test
-    # gives it: "More than 3*n iterations in LSQ subproblem" at CV 1.6 after 221 iterations.
-    # With the auto-m settling its first round stops early and the correction rounds end on
-    # the iteration limit at CV 0.04 % instead (653 iterations), for finish() to take up.
+    # the failure the route is for (without it this test cannot pass): Shortest from the same
+    # relaxation, run to SLSQP's own test, reaches no equal-life motion within every limit. It
+    # used to break down ("More than 3*n iterations in LSQ subproblem" at CV 1.6 after 221
+    # iterations); since the clearance Jacobian is computed in one pass (88eada9: the same
+    # entries within 2e-16) SLSQP takes another path and ends on its iteration limit, outside
+    # a limit, at CV 0.01 % (705 iterations). Which of the two a route hits is SLSQP's path;
+    # tests/test_band_route.py's first test covers the rule that tells them apart.
     plain = replace(p, settle_iterations=0).optimize(motion, [Shortest], **kw)
-    assert _broke_down(plain)
+    assert not _found(plain)
     banded = p.optimize(motion, [Band, Shortest], **kw)
     # the case's shortest mode without the band route: 1.29e-7 / h (9 % of its bound); through
     # the band 3.25e-7 (23 %)
