@@ -412,13 +412,11 @@ class ClearanceGrid:
         D = self._distances(x)
         n, nf = self.motion.n, self.motion.n_free
         P, W = D.shape[0], len(self.windows)
-        J = np.zeros((P * W, n * nf))
         if not P:
-            return J
+            return np.zeros((0, n * nf))
         # the sample of each (window, pair) minimum: row iw * P + ip (windows are disjoint, so
         # no (sample, pair) is asked twice)
         k_min = np.stack([w[np.argmin(D[:, w], axis=1)] for w in self.windows]).ravel()  # (W*P)
         ip = np.tile(np.arange(P), W)
         _, g = self.scene.gradient_rows(self._Q, k_min, self.active[ip])  # (W*P, N)
-        J[:] = (g[:, :, None] * self.B[k_min][:, None, :]).reshape(P * W, -1)
-        return J
+        return (g[:, :, None] * self.B[k_min][:, None, :]).reshape(P * W, n * nf)

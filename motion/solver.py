@@ -83,8 +83,10 @@ class StallWatch:
         self.n, self.recent = n, deque(maxlen=n + 1)
 
     def stalled(self, z) -> bool:
+        if not self.n:  # off: keep no copies
+            return False
         self.recent.append(np.array(z, float))
-        return bool(self.n and len(self.recent) > self.n and max(
+        return bool(len(self.recent) > self.n and max(
             np.linalg.norm(zi - self.recent[-1]) for zi in self.recent) < STALL_STEP)
 
 
