@@ -18,6 +18,7 @@ import numpy as np
 from reliability.acceleration import acceleration_factor, trapezoid_weights
 
 from .pin_dynamics import PinocchioDynamics
+from .quadrature import FineAF
 from .robot import Robot
 from .trajectory import SplineMotion
 
@@ -33,10 +34,12 @@ class LoadEval:
     daf_dx: np.ndarray | None = None  # (N, nx)
 
 
+
 class LoadModel:
     """Torques and AFs of the spline motion ``motion`` on ``robot`` sampled every ``dt_s``."""
 
-    def __init__(self, robot: Robot, motion: SplineMotion, dt_s: float, cache_size: int = 4):
+    def __init__(self, robot: Robot, motion: SplineMotion, dt_s: float, cache_size: int = 4,
+                 af_dt_s: float | None = None):
         self.robot = robot
         self.motion = motion
         self.dt_s = float(dt_s)
@@ -52,6 +55,10 @@ class LoadModel:
         alpha = robot.alpha
         self.alpha = alpha
         self.af_scale = 1.0 / (motion.t_f_s * robot.tau_rate_Nm ** alpha * robot.speed_rate_rad_s)
+        # AFs on this finer grid from the solve grid's dynamics (motion.quadrature); None: on
+        # the solve grid itself (the paper's sum)
+        self.fine = None if af_dt_s is None or af_dt_s >= self.dt_s else FineAF(
+            motion, self.t_s, self.B_free, alpha, self.af_scale, af_dt_s)
         self._cache: OrderedDict[bytes, LoadEval] = OrderedDict()
         self._cache_size = cache_size
 
@@ -88,20 +95,30 @@ class LoadModel:
         q, qd, qdd = self._states(x)
         if not grad:
             tau = self.dynamics.torques(q, qd, qdd)
-            out = LoadEval(qd, tau, self.acceleration_factors(qd, tau))
+            if self.fine is None:
+                out = LoadEval(qd, tau, self.acceleration_factors(qd, tau))
+            else:
+                qd_f, tau_f, _ = self.fine.torques(self.motion.control_points(x), tau, qdd,
+                                                   self.dynamics.mass_matrices(q))
+                out = LoadEval(qd, tau, self.fine.af(qd_f, tau_f))
         else:
-            out = self._evaluate_with_gradient(qd, *self.dynamics.torques_and_jacobian(q, qd, qdd))
+            out = self._evaluate_with_gradient(x, qd, qdd,
+                                               *self.dynamics.torques_and_jacobian(q, qd, qdd))
         self._cache[key] = out
         while len(self._cache) > self._cache_size:
             self._cache.popitem(last=False)
         return out
 
-    def _evaluate_with_gradient(self, qd, tau, J) -> LoadEval:
+    def _evaluate_with_gradient(self, x, qd, qdd, tau, J) -> LoadEval:
         n, nf = self.motion.n, self.motion.n_free
         K = tau.shape[1]
         # J (K, N, 3N) -> (3, K, N, N): d tau_i / d{q, qd, qdd}_j ; x index = j * nf + l
         Jd = J.reshape(K, n, 3, n).transpose(2, 0, 1, 3)
         dtau_dx = np.einsum("dkij,dkl->ikjl", Jd, self.B_free, optimize=True).reshape(n, K, n * nf)
+        if self.fine is not None:  # d tau / d qdd is M
+            qd_f, tau_f, M_f = self.fine.torques(self.motion.control_points(x), tau, qdd, Jd[2])
+            return LoadEval(qd, tau, self.fine.af(qd_f, tau_f), dtau_dx,
+                            self.fine.af_gradient(qd_f, tau_f, M_f, dtau_dx))
         a = self.alpha[:, None]
         abs_tau = np.abs(tau)
         # d/dx of sum_k w |qd| |tau|^alpha: speed term (own joint only) + torque term

@@ -63,6 +63,15 @@ class PinocchioDynamics:
             tau[k] = pin.rnea(m, d, q[k], qd[k], qdd[k])
         return tau.T
 
+    def mass_matrices(self, q) -> np.ndarray:
+        """Joint-space inertia M(q) per sample (K, N, N), Pinocchio's CRBA."""
+        (q,) = self._rows(q)
+        m, d = self.model, self.data
+        M = np.empty((q.shape[0], self.n, self.n))
+        for k in range(q.shape[0]):
+            M[k] = pin.crba(m, d, q[k])
+        return np.triu(M) + np.swapaxes(np.triu(M, 1), 1, 2)  # CRBA fills the upper half only
+
     def torques_and_jacobian(self, q, qd, qdd):
         q, qd, qdd = self._rows(q, qd, qdd)
         K, n = q.shape
