@@ -225,6 +225,7 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
               "converged": design.ranges.closest_converged, "apart": design.ranges.apart()},
         "ranges_solves": None if design.ranges is None else design.ranges.solves,
         "ranges_wall_s": None if design.ranges is None else round(design.ranges.wall_s, 3),
+        "ranges_routes_wall_s": round(design.ranges_routes_wall_s, 3),
         "peak_torque_ratio": v.peak_torque_ratio, "peak_speed_ratio": v.peak_speed_ratio,
         "angle_margin_deg": v.angle_margin_deg, "peak_torque_rate_Nm_s": v.peak_torque_rate_Nm_s,
         "peak_acceleration_rad_s2": v.peak_acceleration_rad_s2,

@@ -15,9 +15,9 @@ objectives, floor and SRDF, ``control_points`` left to its default. Each case is
 Prints per case the status of each objective, m used, the shortest mode's bound fraction and
 the wall time; then found / impossible / not found, the bound fraction's median and 10th
 percentile over found shortest modes, the median wall per case and where the time went
-(each m's design, the ranges, the rest). ``--reuse`` continues a stopped run in ``--keep``;
-``--finished`` only summarises the cases finished there. ``--out`` appends the summary to a
-Markdown file with the commit, date and core count.
+(each m's design, the ranges, the routes from their maximisers, the rest). ``--reuse``
+continues a stopped run in ``--keep``; ``--finished`` only summarises the cases finished
+there. ``--out`` appends the summary to a Markdown file with the commit, date and core count.
 """
 
 from __future__ import annotations
@@ -185,6 +185,7 @@ def _row(row: dict, out: Path, proc) -> dict:
     # where the case's time went: each m's design (both objectives), then its ranges
     row["stage_wall_s"] = {str(t["m"]): t["wall_s"] for t in first.get("control_points_tried", [])}
     row["ranges_wall_s"] = first.get("ranges_wall_s") or 0.0
+    row["ranges_routes_wall_s"] = first.get("ranges_routes_wall_s") or 0.0
     return row
 
 
@@ -215,8 +216,8 @@ def summary(rows: list[dict]) -> list[str]:
 
 
 def time_split(rows: list[dict]) -> list[str]:
-    """Shares of the cases' wall: each m's design, the ranges, the rest; and the median wall
-    by the highest m a case tried."""
+    """Shares of the cases' wall: each m's design, the ranges, the routes from their
+    maximisers, the rest; and the median wall by the highest m a case tried."""
     rows = [r for r in rows if r.get("stage_wall_s") is not None]
     total = sum(r["wall_s"] for r in rows)
     if not rows or total <= 0:
@@ -226,11 +227,13 @@ def time_split(rows: list[dict]) -> list[str]:
         for m, w in r["stage_wall_s"].items():
             stage[m] = stage.get(m, 0.0) + w
     ranges = sum(r["ranges_wall_s"] for r in rows)
+    routes = sum(r.get("ranges_routes_wall_s", 0.0) for r in rows)
     parts = [f"m = {m} {100 * w / total:.0f} %" for m, w in sorted(stage.items(),
                                                                   key=lambda kv: int(kv[0]))]
-    rest = total - sum(stage.values()) - ranges
+    rest = total - sum(stage.values()) - ranges - routes
     out = [f"where the time went ({total:.0f} s): " + ", ".join(parts)
-           + f", the ranges {100 * ranges / total:.0f} %, the rest {100 * rest / total:.0f} %"]
+           + f", the ranges {100 * ranges / total:.0f} %, the routes from the ranges' maximisers "
+           f"{100 * routes / total:.0f} %, the rest {100 * rest / total:.0f} %"]
     top = {}
     for r in rows:
         if r["stage_wall_s"]:

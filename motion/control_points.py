@@ -70,15 +70,16 @@ class Trial:
     m: int
     outcome: dict  # objective -> "found" | message of the route shown
     level: float | None  # shortest common level (1 / h) if found
+    # wall clock of everything tried at this m: every route with its 1 ms verification and
+    # checks (the summed solver walls of its modes left those out)
     wall_s: float
 
 
-def _trial(m: int, d: Design, wall_s: float | None = None) -> Trial:
+def _trial(m: int, d: Design, wall_s: float) -> Trial:
     outcome = {k: ("found" if _found(c) else _short(c.solve.message)) for k, c in d.cases.items()}
     sh = d.cases.get("shortest")
     level = _level(sh) if sh is not None and _found(sh) else None
-    wall = sum(c.solve.wall_s for c in d.cases.values()) if wall_s is None else wall_s
-    return Trial(m, outcome, level, wall)
+    return Trial(m, outcome, level, wall_s)
 
 
 def _short(message: str) -> str:
@@ -134,12 +135,14 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 tried.append(Trial(m, {k: why for k in best.cases}, None,
                                    time.perf_counter() - t0 - up.wall_s))
                 break
+        t_stage = time.perf_counter()  # the m's own work: every route tried there
         if settled and _all_found(best):
             if m > CLIMB_MAX_M:
                 break
-            d, wall = _climb(p, best, best_motion, mo, cap)
+            d = _climb(p, best, best_motion, mo, cap)
             if d is None:
-                tried.append(Trial(m, {"shortest": "no higher common level"}, None, wall))
+                tried.append(Trial(m, {"shortest": "no higher common level"}, None,
+                                   time.perf_counter() - t_stage))
                 break
         else:  # the quick route set: a stall is answered by more m, not more starts
             d = design(p, mo, objectives, ranges=False, seed=seed, quick=True, maxiter=cap,
@@ -148,7 +151,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 improve_from(p, mo, d, _carried(best, best_motion, mo), cap)
                 _equalize_from(p, mo, d, best, best_motion, cap)
             finish(p, mo, d, cap)
-        tried.append(_trial(m, d))
+        tried.append(_trial(m, d, time.perf_counter() - t_stage))
         settled |= _settled(d)
         gain = _gain(d, best)
         # nothing found anywhere: the highest m tried is shown (its ranges contain the lower
@@ -266,10 +269,10 @@ def _better(d: Design, prev: Design) -> bool:
 
 
 def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
-           maxiter: int = MAXITER) -> tuple[Design | None, float]:
+           maxiter: int = MAXITER) -> Design | None:
     """``prev`` (every objective found) carried to ``fine`` unchanged, and ``shortest`` tried
-    from its optimum there (only the extra freedom can change it); None if it gained nothing;
-    and the solve's wall time."""
+    from its optimum there (only the extra freedom can change it); None if it gained
+    nothing."""
     cases = {}
     for name, c in prev.cases.items():
         x = fine.carry(coarse, c.x)
@@ -278,18 +281,18 @@ def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
     chosen = dict(prev.chosen)
     sh = cases.get("shortest")
     if sh is None:
-        return None, 0.0
+        return None
     c = p.optimize(fine, [Shortest], x0=sh.x, verify_drake=False, af_initial=sh.af_initial,
                    maxiter=maxiter)
     name = f"the m = {coarse.m} shortest mode"
     routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}", c))
     if not _found(c) or _level(c) <= _level(sh) * (1 + 1e-6):
-        return None, c.solve.wall_s
+        return None
     cases["shortest"] = drake_checked(p.robot, fine, _with_totals(c, [sh, c]))
     chosen["shortest"] = f"{chosen.get('shortest', '')}; then from {name} at m = {fine.m}"
     cases = {k: (v if k == "shortest" else drake_checked(p.robot, fine, v)) for k, v in
              cases.items()}
-    return Design(cases, routes, chosen), c.solve.wall_s
+    return Design(cases, routes, chosen)
 
 
 def _equalize_from(p: Problem, mo, d: Design, prev: Design, coarse: SplineMotion,

@@ -56,6 +56,9 @@ class Design:
     finished_only: bool = False
     # each joint's m when one joint was refined beyond the others (motion.refine); None: one m
     joint_m: list | None = None
+    # wall clock of the shortest routes from the motions that maximise each joint, after the
+    # ranges (motion.testmode.add_ranges): the ranges' own searches are ``ranges.wall_s``
+    ranges_routes_wall_s: float = 0.0
 
     def note_unfinished(self, name: str, c: CaseResult) -> None:
         """Remember route ``c`` if it is the best one so far that stopped within every limit

@@ -20,6 +20,7 @@ solve starts decides where it ends. Every route below is deterministic (seeded s
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -373,6 +374,7 @@ def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,
     if "shortest" not in d.cases:
         return False
     kw = dict(verify_drake=False, af_initial=d.cases["shortest"].af_initial, maxiter=maxiter)
+    t0 = time.perf_counter()
     tried, relaxed = _maxmin_routes(p, motion, _maximisers(p.robot, d.ranges, modes), kw,
                                     _best_level([d.cases["shortest"]]), d.ranges)
     changed = False
@@ -380,6 +382,7 @@ def add_ranges(p: Problem, motion: SplineMotion, d: Design, seed: int = 0,
         changed |= _keep_if_better(p.robot, motion, d, name, c)
     best = d.cases["shortest"]
     d.cases["shortest"] = _with_totals(best, [best] + [replace(best, solve=r) for r in relaxed])
+    d.ranges_routes_wall_s += time.perf_counter() - t0
     return changed
 
 

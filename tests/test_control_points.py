@@ -71,6 +71,11 @@ def test_auto_run_records_the_m_tried(tmp_path):
                           text=True)
     assert proc.returncode in (0, 1), proc.stderr
     doc = json.loads((out / "results.json").read_text())
+    for c in doc["cases"]:  # the time split the robustness benchmark reports, within the run
+        parts = [t["wall_s"] for t in c["control_points_tried"]]
+        assert all(w > 0 for w in parts) and c["ranges_routes_wall_s"] >= 0
+        parts += [c["ranges_wall_s"] or 0.0, c["ranges_routes_wall_s"]]
+        assert sum(parts) <= doc["provenance"]["wall_s"]
     for c in doc["cases"]:
         tried = [t["m"] for t in c["control_points_tried"]]
         assert tried and tried[0] == 10 and tried == sorted(tried)

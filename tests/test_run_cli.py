@@ -340,6 +340,7 @@ def test_two_identical_runs_give_identical_numbers(both, again):
         for c in doc["cases"]:
             c.pop("wall_s")
             c.pop("ranges_wall_s")
+            c.pop("ranges_routes_wall_s")
         return doc
 
     assert strip(a) == strip(b)
