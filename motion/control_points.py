@@ -61,6 +61,17 @@ SETTLE_ITERATIONS = 60
 # many iterations (motion.solver.solve's ``stall``). Measured with 30 (robustness seed 17, four
 # cases): see motion.solver.STALL_STEP.
 STALL_ITERATIONS = 30
+# From the last m on, every solve takes its AFs on this grid from the solve grid's dynamics
+# (motion.quadrature). There the 10 ms grid's AFs are 1-2 % off the 1 ms check, more than the
+# correction rounds fold in: robustness seed 19 case00 (UR10, 9.41 kg, 1.7 s) at m = 31, the
+# uniform-start equalize solve converged on the grid at a 1 ms CV of 0.96 % and its second round
+# stopped at 0.40 %, unconverged; both Shortest routes broke down in their second round. With
+# the AFs at 1 ms: CV 6e-5 after the first round, and the equalize route and the Shortest routes
+# from the uniform motion and from the equalize mode found (2.58e-7 and 2.38e-7 1 / h). Below the
+# last m the grid's error is 0.1-0.5 % and the rounds fold it in; there the finer AFs cost
+# 1.5x per iteration for 7 % fewer iterations (eight routes at m = 17, seed 19: 54 s against
+# 39 s), and are not used.
+FINE_AF_DT_S = 1e-3
 
 
 @dataclass
@@ -136,21 +147,22 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                                    time.perf_counter() - t0 - up.wall_s))
                 break
         t_stage = time.perf_counter()  # the m's own work: every route tried there
+        pm = _problem_at(p, m, sequence)
         if settled and _all_found(best):
             if m > CLIMB_MAX_M:
                 break
-            d = _climb(p, best, best_motion, mo, cap)
+            d = _climb(pm, best, best_motion, mo, cap)
             if d is None:
                 tried.append(Trial(m, {"shortest": "no higher common level"}, None,
                                    time.perf_counter() - t_stage))
                 break
         else:  # the quick route set: a stall is answered by more m, not more starts
-            d = design(p, mo, objectives, ranges=False, seed=seed, quick=True, maxiter=cap,
+            d = design(pm, mo, objectives, ranges=False, seed=seed, quick=True, maxiter=cap,
                        fallback=False)
             if best is not None:  # also from the previous m's modes: the same curves here
-                improve_from(p, mo, d, _carried(best, best_motion, mo), cap)
-                _equalize_from(p, mo, d, best, best_motion, cap)
-            finish(p, mo, d, cap)
+                improve_from(pm, mo, d, _carried(best, best_motion, mo), cap)
+                _equalize_from(pm, mo, d, best, best_motion, cap)
+            finish(pm, mo, d, cap)
         tried.append(_trial(m, d, time.perf_counter() - t_stage))
         settled |= _settled(d)
         gain = _gain(d, best)
@@ -168,13 +180,14 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
         # widen the last m's, carried up
         kw = dict(seed=seed, minima=not _all_found(best), perturbed=_perturbed(best_motion),
                   maxiter=_maxiter(best_motion.m, sequence), lazy=True)
-        _final_ranges(p, best_motion, best, below, kw)
+        pm = _problem_at(p, best_motion.m, sequence)
+        _final_ranges(pm, best_motion, best, below, kw)
         if not _all_found(best):
-            _together(p, best_motion, best)
-        finish(p, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
+            _together(pm, best_motion, best)
+        finish(pm, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
         if not _all_found(best) and best_motion.m == sequence[-1]:
             t0 = time.perf_counter()
-            fine = refine_behind(p, best_motion, best,
+            fine = refine_behind(pm, best_motion, best,
                                  fine=ladder_motion(p, motion, REFINED_M))
             if fine is not None:
                 best_motion = fine
@@ -187,6 +200,12 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     af0 = p.verify(best_motion, best_motion.initial_x()).af
     best.cases = {k: replace(c, af_initial=af0) for k, c in best.cases.items()}
     return best, best_motion, tried
+
+
+def _problem_at(p: Problem, m: int, sequence) -> Problem:
+    """``p`` for the solves at ``m``: from the last m of ``sequence`` on, with their AFs at
+    :data:`FINE_AF_DT_S` (unless ``p`` already has a finer grid of its own)."""
+    return replace(p, af_dt_s=FINE_AF_DT_S) if m >= sequence[-1] and p.af_dt_s is None else p
 
 
 def _perturbed(mo: SplineMotion) -> int:

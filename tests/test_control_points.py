@@ -11,7 +11,9 @@ import pytest
 import yaml
 
 from altplan.schema import AUTO, MotionSpec
-from motion.control_points import AUTO_CONTROL_POINTS
+from motion.control_points import AUTO_CONTROL_POINTS, FINE_AF_DT_S, _problem_at
+from motion.load import LoadModel
+from motion.objective import Equalize
 from motion.trajectory import SplineMotion
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -143,3 +145,20 @@ def test_the_kept_motion_of_a_design_has_the_ladder_start(planar_design):
     assert np.array_equal(_kept(p, motion, d).initial_x(),
                           ladder_motion(p, motion, 17).initial_x())
     assert _kept(p, motion, Design({})) is motion
+
+
+def test_the_last_m_solves_take_their_afs_at_1ms(planar_design):
+    """From the last m of the ladder on, every solve's AFs come from motion.quadrature: a
+    solve there ends equal at 1 ms, not only on its grid. Below it, the grid's own sum."""
+    p, motion, _ = planar_design
+    seq = AUTO_CONTROL_POINTS
+    assert _problem_at(p, seq[0], seq) is p and _problem_at(p, seq[-2], seq) is p
+    top = _problem_at(p, seq[-1], seq)
+    assert top.af_dt_s == FINE_AF_DT_S and _problem_at(p, 59, seq).af_dt_s == FINE_AF_DT_S
+    mo = motion.with_control_points(seq[-1])
+    c = top.optimize(mo, [Equalize], verify_drake=False, max_rounds=1)
+    grid = p.optimize(mo, [Equalize], verify_drake=False, max_rounds=1)
+    own = LoadModel(top.robot, mo, top.dt_s, af_dt_s=top.af_dt_s).evaluate(c.x, grad=False).af
+    assert np.max(np.abs(np.log(own / np.asarray(c.verification.af)))) < 1e-4  # 2.6e-5
+    seen = LoadModel(p.robot, mo, p.dt_s).evaluate(grid.x, grad=False).af  # 7.0e-3 measured
+    assert np.max(np.abs(np.log(seen / np.asarray(grid.verification.af)))) > 1e-3
