@@ -4,8 +4,9 @@
 forward-mode tangents, and chains ``dtau/dx = dtau/dq B + dtau/dqd B' + dtau/dqdd B''``
 per sample. AFs follow Eq. (10) on the same samples (trapezoidal rule, see
 :mod:`reliability.acceleration`); their gradient is the exact derivative of that sum.
-The last few evaluations are cached: SLSQP asks for objective, constraints and their
-Jacobians at the same x separately.
+With ``af_dt_s`` the AFs are taken on that finer grid instead, from the same samples' dynamics
+(:mod:`motion.quadrature`); the torques stay the solve grid's. The last few evaluations are
+cached: SLSQP asks for objective, constraints and their Jacobians at the same x separately.
 """
 
 from __future__ import annotations
@@ -32,7 +33,6 @@ class LoadEval:
     af: np.ndarray
     dtau_dx: np.ndarray | None = None  # (N, K, nx)
     daf_dx: np.ndarray | None = None  # (N, nx)
-
 
 
 class LoadModel:

@@ -15,7 +15,7 @@ qdd`` on the solve grid, each interpolated by local cubics (Catmull-Rom), times 
 ``qdd``. Measured against the 1 ms RNEA (seed 19, UR10 and Panda, m = 17 and 31, the uniform
 motion and a Shortest optimum): AF within 1e-6 - 2e-5 (one joint of a Panda uniform motion
 3.5e-4), against 1.2e-3 - 2.3e-2 for the grid's trapezoid and 6e-5 - 2.9e-3 for the torque
-itself interpolated.
+itself interpolated the same way.
 
 Gradient: the value is ``C tau_g + (C M_g)(qdd_f - C qdd_g)`` (``C`` the interpolation
 matrix), identical to the above; its derivative is taken exactly but for ``dM/dx``, which only
