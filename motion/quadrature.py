@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
-from reliability.acceleration import trapezoid_weights
+from reliability.acceleration import damage_rate, trapezoid_weights
 
 from .trajectory import SplineMotion
 
@@ -83,8 +83,7 @@ class FineAF:
         return qd_f, tau_f, M_f
 
     def af(self, qd_f, tau_f) -> np.ndarray:
-        a = self.alpha[:, None]
-        return (np.abs(qd_f) * np.abs(tau_f) ** a) @ self.w * self.af_scale
+        return damage_rate(qd_f, tau_f, self.alpha) @ self.w * self.af_scale
 
     def af_gradient(self, qd_f, tau_f, M_f, dtau_dx_g) -> np.ndarray:
         """d AF / dx (N, nx) from the grid's exact torque Jacobian ``dtau_dx_g`` (N, K, nx)."""
