@@ -157,8 +157,15 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                                    time.perf_counter() - t_stage))
                 break
         else:  # the quick route set: a stall is answered by more m, not more starts
+            # A found shortest route from the equalize optimum is enough here when the ranges
+            # are searched: the routes from their maximisers at the m kept decide the level.
+            # Robustness seed 20, 9 found shortest cases: those routes won in 7; the max-min
+            # route from the uniform motion won at m = 10 in 3 and in the end in none (seed 20
+            # case01, UR5: it was 13 s of the case's 73 s, and broke down). Without it when the
+            # equalize optimum's route is found, seed 21's 7 cases found (paired, one core
+            # each): the same shortest levels in all 7, walls 631 s against 706 s (-11 %).
             d = design(pm, mo, objectives, ranges=False, seed=seed, quick=True, maxiter=cap,
-                       fallback=False)
+                       fallback=False, uniform_maxmin=not want)
             if best is not None:  # also from the previous m's modes: the same curves here
                 improve_from(pm, mo, d, _carried(best, best_motion, mo), cap)
                 _equalize_from(pm, mo, d, best, best_motion, cap)

@@ -174,9 +174,12 @@ def _broke_down(c: CaseResult) -> bool:
 
 def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,
                     ranges: JointRanges | None = None, seed: int = 0, quick: bool = False,
-                    maxiter: int = MAXITER, unfinished: "Design | None" = None
-                    ) -> tuple[CaseResult, list[Route], str]:
-    """``unfinished``: a design that remembers the best route short of equal life."""
+                    maxiter: int = MAXITER, unfinished: "Design | None" = None,
+                    uniform_maxmin: bool = True) -> tuple[CaseResult, list[Route], str]:
+    """``unfinished``: a design that remembers the best route short of equal life.
+    ``uniform_maxmin=False``: the max-min route from the uniform motion only if the route from
+    the equalize optimum did not reach equal life (an auto-m design whose ranges are searched:
+    :func:`motion.control_points.design_auto` says why)."""
     kw = dict(verify_drake=False, af_initial=equalized.af_initial, maxiter=maxiter)
     tried = [("the equalize optimum", p.optimize(motion, [Shortest], x0=equalized.x, **kw))]
     # Max-min starts: the uniform motion and the motion that maximises each joint. Paper robot,
@@ -186,6 +189,8 @@ def design_shortest(p: Problem, motion: SplineMotion, equalized: CaseResult,
     # only the MAXMIN_KEPT best go on to the equal-life solve.
     starts = [("max-min from the uniform motion", motion.initial_x())] + _maximisers(
         p.robot, ranges, [motion.initial_x()])
+    if not uniform_maxmin and _found(tried[0][1]):
+        starts = starts[1:]
     more, relaxed = _maxmin_routes(p, motion, starts, kw, _best_level(c for _, c in tried),
                                    ranges)
     tried += more
@@ -220,12 +225,13 @@ def seeded(robot: Robot, motion: SplineMotion, start: int) -> SplineMotion:
 
 def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None = None,
            seed: int = 0, quick: bool = False, maxiter: int = MAXITER,
-           fallback: bool = True) -> Design:
+           fallback: bool = True, uniform_maxmin: bool = True) -> Design:
     """Test modes of one cycle time for the requested objectives (shortest needs equalize).
     Each joint's reachable AF range is computed when ``ranges`` is True, or when it is None and
     ``shortest`` is asked for; False skips it (a design search adds them later, where they
     matter: :func:`add_ranges`). ``fallback``: :func:`finish` and :func:`equalize_as_shortest`
-    at the end (an auto-m design applies them per m and after its last m instead)."""
+    at the end (an auto-m design applies them per m and after its last m instead).
+    ``uniform_maxmin``: see :func:`design_shortest`."""
     af_initial = p.verify(motion, motion.initial_x()).af  # once per cycle time
     eq, eq_routes = design_equalize(p, motion, af_initial, seed, quick, maxiter)
     out = Design({})
@@ -233,7 +239,8 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
         starts = [motion.initial_x()] + ([eq.x] if eq.feasible else [])
         out.ranges = reachable(p, motion, starts, seed=seed, af_initial=af_initial)
     if "shortest" in objectives:
-        sh, routes, why = design_shortest(p, motion, eq, out.ranges, seed, quick, maxiter, out)
+        sh, routes, why = design_shortest(p, motion, eq, out.ranges, seed, quick, maxiter, out,
+                                         uniform_maxmin)
         out.cases["shortest"], out.routes["shortest"], out.chosen["shortest"] = sh, routes, why
         if not _found(eq) and _found(sh):  # an equal-life motion is a minimum of Eq. (16)
             polished = p.optimize(motion, [Equalize], x0=sh.x, verify_drake=False,
