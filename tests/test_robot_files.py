@@ -375,6 +375,7 @@ def test_error_names_the_study_entry_whatever_its_order(tmp_path, capsys):
     assert line.startswith("joints[3].end_deg: 200"), line
 
 
+@pytest.mark.slow  # an end-to-end run of ~20 s (make test-all runs it)
 def test_status_is_impossible_when_the_ranges_do_not_overlap(tmp_path):
     """planar2 with an elbow gearbox rated 100x higher: the elbow's largest AF stays far below
     the smallest the gravity-loaded shoulder can reach, so no equal-life motion exists."""

@@ -130,6 +130,7 @@ def _numbers(doc: dict) -> list:
              c["test_hours"], c["equal_life"], c["bound"]) for c in doc["cases"]]
 
 
+@pytest.mark.slow  # an end-to-end run of ~20 s (make test-all runs it)
 def test_a_search_stopped_in_its_refinement_resumes_to_the_same_cases(searched, tmp_path):
     """SIGTERM once the bisection has begun (1 worker), --resume with 2: the cases, bounds and
     recommendation of the uninterrupted 2-worker run; the killed worker's study files are
