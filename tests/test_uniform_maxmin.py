@@ -11,8 +11,8 @@ from motion.testmode import design_shortest
 
 
 class _Recorded:
-    """``p`` whose ``optimize`` records each route's stages and start and solves it; the first
-    plain ``Shortest`` solve (the equalize optimum's route) may be replaced by ``first``."""
+    """``p`` whose ``optimize`` records each route's stages and solves it; the first plain
+    ``Shortest`` solve (the equalize optimum's route) may be replaced by ``first``."""
 
     def __init__(self, p, first=None):
         self.p, self.first, self.calls = p, first, []
