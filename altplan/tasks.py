@@ -18,7 +18,8 @@ from motion.problem import Problem
 from motion.ranges import JointRanges, reach_joint, witnessed
 from motion.solver import sample_motion
 from motion.modes import Design
-from motion.testmode import add_ranges, design, finish, improve_from, range_starts, seeded
+from motion.testmode import (add_ranges, design, finish, improve_from, range_starts, seeded,
+                             shortest_as_equalize)
 from motion.trajectory import SplineMotion
 
 from .bundle import Bundle, materialise
@@ -170,6 +171,7 @@ def _finished(prob: Problem, motion: SplineMotion, d: Design, changed: bool) -> 
     modes that changed."""
     eq = d.cases.get("equalize")
     changed |= finish(prob, motion, d)
+    shortest_as_equalize(d)  # a shortest mode found here is an equalize mode too
     names = ("shortest",) if changed else ()
     if eq is not None and not np.array_equal(d.cases["equalize"].x, eq.x):
         names += ("equalize",)

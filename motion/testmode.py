@@ -257,6 +257,7 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
     if fallback:
         finish(p, motion, out, maxiter)
         equalize_as_shortest(out, eq)
+        shortest_as_equalize(out)
     # Drake's check once per mode: a mode kept by finish already has it (NaN: not checked yet)
     out.cases = {name: c if np.isfinite(c.verification.drake_max_rel_diff)
                  else drake_checked(p.robot, motion, c) for name, c in out.cases.items()}
@@ -283,6 +284,25 @@ def equalize_as_shortest(d: Design, eq: CaseResult | None = None) -> bool:
     d.routes.setdefault("shortest", []).append(Route.of("the equalize test mode, as it is", eq))
     d.chosen["shortest"] = ("no shortest route reached equal life; kept the equalize test mode "
                             "(an equal-life motion within every limit) as the shortest found")
+    return True
+
+
+def shortest_as_equalize(d: Design) -> bool:
+    """When no ``equalize`` route reached equal life but ``shortest`` did, the shortest test mode
+    is an equalize mode: an equal-life motion within every limit is a minimum of Eq. (16)
+    (log AM = log GM, no torque overrun). Kept as the equalize mode, and said so (its routes
+    stay on record). Measured (robustness seed 21 case00, UR5 2.67 kg at 2.8 s): shortest found
+    at m = 59 / 31, equalize from it stopped on its iteration limit, and the case reported
+    equalize `not found` beside a found equal-life mode. Returns whether it applied."""
+    sh, eq = d.cases.get("shortest"), d.cases.get("equalize")
+    if sh is None or eq is None or _found(eq) or not _found(sh):
+        return False
+    note = "; no equalize route reached equal life: the shortest test mode is the equalize found"
+    d.cases["equalize"] = replace(_with_totals(sh, [eq], note), objective="equalize",
+                                  alternatives=list(eq.alternatives))
+    d.routes.setdefault("equalize", []).append(Route.of("the shortest test mode, as it is", sh))
+    d.chosen["equalize"] = ("no equalize route reached equal life; kept the shortest test mode "
+                            "(an equal-life motion within every limit) as the equalize found")
     return True
 
 
