@@ -275,16 +275,7 @@ def equalize_as_shortest(d: Design, eq: CaseResult | None = None) -> bool:
     of the objective cases not found, about a third were a shortest one whose equalize mode
     was found. ``eq``: the equalize mode when the study did not ask for it (a shortest-only
     study's design still solves it). Returns whether it applied."""
-    sh, eq = d.cases.get("shortest"), d.cases.get("equalize", eq)
-    if sh is None or eq is None or _found(sh) or not _found(eq):
-        return False
-    note = "; no shortest route reached equal life: the equalize test mode is the shortest found"
-    d.cases["shortest"] = replace(_with_totals(eq, [sh], note), objective="shortest",
-                                  alternatives=list(sh.alternatives))
-    d.routes.setdefault("shortest", []).append(Route.of("the equalize test mode, as it is", eq))
-    d.chosen["shortest"] = ("no shortest route reached equal life; kept the equalize test mode "
-                            "(an equal-life motion within every limit) as the shortest found")
-    return True
+    return _stand_in(d, "shortest", d.cases.get("equalize", eq), "equalize")
 
 
 def shortest_as_equalize(d: Design) -> bool:
@@ -294,15 +285,21 @@ def shortest_as_equalize(d: Design) -> bool:
     stay on record). Measured (robustness seed 21 case00, UR5 2.67 kg at 2.8 s): shortest found
     at m = 59 / 31, equalize from it stopped on its iteration limit, and the case reported
     equalize `not found` beside a found equal-life mode. Returns whether it applied."""
-    sh, eq = d.cases.get("shortest"), d.cases.get("equalize")
-    if sh is None or eq is None or _found(eq) or not _found(sh):
+    return _stand_in(d, "equalize", d.cases.get("shortest"), "shortest")
+
+
+def _stand_in(d: Design, missing: str, mode: CaseResult | None, other: str) -> bool:
+    """``mode`` (objective ``other``'s, found) kept as objective ``missing``'s mode if that one
+    is not found, said so in its message, routes and choice; its own work stays counted."""
+    own = d.cases.get(missing)
+    if own is None or mode is None or _found(own) or not _found(mode):
         return False
-    note = "; no equalize route reached equal life: the shortest test mode is the equalize found"
-    d.cases["equalize"] = replace(_with_totals(sh, [eq], note), objective="equalize",
-                                  alternatives=list(eq.alternatives))
-    d.routes.setdefault("equalize", []).append(Route.of("the shortest test mode, as it is", sh))
-    d.chosen["equalize"] = ("no equalize route reached equal life; kept the shortest test mode "
-                            "(an equal-life motion within every limit) as the equalize found")
+    note = f"; no {missing} route reached equal life: the {other} test mode is the {missing} found"
+    d.cases[missing] = replace(_with_totals(mode, [own], note), objective=missing,
+                               alternatives=list(own.alternatives))
+    d.routes.setdefault(missing, []).append(Route.of(f"the {other} test mode, as it is", mode))
+    d.chosen[missing] = (f"no {missing} route reached equal life; kept the {other} test mode "
+                         f"(an equal-life motion within every limit) as the {missing} found")
     return True
 
 
