@@ -275,7 +275,7 @@ def equalize_as_shortest(d: Design, eq: CaseResult | None = None) -> bool:
     of the objective cases not found, about a third were a shortest one whose equalize mode
     was found. ``eq``: the equalize mode when the study did not ask for it (a shortest-only
     study's design still solves it). Returns whether it applied."""
-    return _stand_in(d, "shortest", d.cases.get("equalize", eq), "equalize")
+    return _stand_in(d, "shortest", d.cases.get("equalize", eq))
 
 
 def shortest_as_equalize(d: Design) -> bool:
@@ -285,15 +285,16 @@ def shortest_as_equalize(d: Design) -> bool:
     stay on record). Measured (robustness seed 21 case00, UR5 2.67 kg at 2.8 s): shortest found
     at m = 59 / 31, equalize from it stopped on its iteration limit, and the case reported
     equalize `not found` beside a found equal-life mode. Returns whether it applied."""
-    return _stand_in(d, "equalize", d.cases.get("shortest"), "shortest")
+    return _stand_in(d, "equalize", d.cases.get("shortest"))
 
 
-def _stand_in(d: Design, missing: str, mode: CaseResult | None, other: str) -> bool:
-    """``mode`` (objective ``other``'s, found) kept as objective ``missing``'s mode if that one
+def _stand_in(d: Design, missing: str, mode: CaseResult | None) -> bool:
+    """``mode`` (the other objective's, found) kept as objective ``missing``'s mode if that one
     is not found, said so in its message, routes and choice; its own work stays counted."""
     own = d.cases.get(missing)
     if own is None or mode is None or _found(own) or not _found(mode):
         return False
+    other = mode.objective
     note = f"; no {missing} route reached equal life: the {other} test mode is the {missing} found"
     d.cases[missing] = replace(_with_totals(mode, [own], note), objective=missing,
                                alternatives=list(own.alternatives))
