@@ -60,6 +60,14 @@ def _windows(n_samples: int, n_windows: int) -> list[np.ndarray]:
     return [w for w in np.array_split(np.arange(n_samples), n_windows) if w.size]
 
 
+def padded(windows) -> np.ndarray:
+    """Windows (index arrays) as one (W, L) array, each padded with copies of its first index:
+    a copy never beats the window's own maximum, and np.argmax takes the first of equal values,
+    so every window's peak is the same sample as with the window alone."""
+    size = max(len(w) for w in windows)
+    return np.stack([np.concatenate([w, np.full(size - len(w), w[0])]) for w in windows])
+
+
 def peak_constraint(values, jac, limit, windows):
     """``limit_i - max_{k in w} |v_ik|`` per joint i and window w, and its Jacobian.
 
@@ -67,15 +75,22 @@ def peak_constraint(values, jac, limit, windows):
     of constraints (t_f = 2 s, 2412 per-sample torque rows: 41 ms per SLSQP call, 85 % of the
     solve). Inside a window the binding sample is the peak of a smooth curve, so the windowed
     maximum is continuous and its gradient is the peak sample's (envelope theorem).
+    ``windows``: index arrays, or :func:`padded` ones. ``jac``: (N, K, nx), or a function of
+    ``(rows, peak_idx)`` that returns the Jacobian's rows at the peaks only (N, W, nx).
     """
+    idx = windows if isinstance(windows, np.ndarray) else padded(windows)
     n = values.shape[0]
-    peak_idx = np.stack([w[np.argmax(np.abs(values[:, w]), axis=1)] for w in windows], axis=1)
+    # (N, W, L) -> each window's peak sample, one vectorised argmax (a list over windows took
+    # 0.57 s of an 8.8 s m = 17 Panda solve)
+    at = np.argmax(np.abs(values[:, idx]), axis=2)
+    peak_idx = idx[np.arange(idx.shape[0]), at]  # (N, W)
     rows = np.arange(n)[:, None]
     v = values[rows, peak_idx]  # (N, W)
     fun = (np.asarray(limit, float)[:, None] - np.abs(v)).ravel()
     if jac is None:
         return fun, None
-    return fun, (-np.sign(v)[..., None] * jac[rows, peak_idx]).reshape(-1, jac.shape[-1])
+    J = jac(rows, peak_idx) if callable(jac) else jac[rows, peak_idx]
+    return fun, (-np.sign(v)[..., None] * J).reshape(-1, J.shape[-1])
 
 
 class _Base:
@@ -108,6 +123,7 @@ class _Base:
         # peak windows: WINDOWS_PER_SPAN per knot span, whatever t_f and dt
         spans = motion.m - motion.k
         self.windows = _windows(load.t_s.size, peak_windows(spans, self.WINDOWS_PER_SPAN))
+        self.padded_windows = padded(self.windows)
         self.x_lo = np.repeat(robot.q_min_rad, self.nf)
         self.x_hi = np.repeat(robot.q_max_rad, self.nf)
         scene = robot_scene(robot)
@@ -148,13 +164,17 @@ class _Base:
             return []
         joints = np.flatnonzero(np.isfinite(self.rate_limit))
         dt = self.load.dt_s
-        windows = [w[w < self.load.t_s.size - 1] for w in self.windows]
-        windows = [w for w in windows if w.size]
+        K = self.load.t_s.size
+        windows = [w[w < K - 1] for w in self.windows]
+        windows = padded([w for w in windows if w.size])
 
         def evaluate(z, grad):
             e = self.load.evaluate(self.x_of(z), grad=grad)
             d = np.diff(e.tau_Nm[joints], axis=1) / dt
-            dd = np.diff(e.dtau_dx[joints], axis=1) / dt if grad else None
+            # the forward differences' Jacobian at the peaks only (np.diff of the whole
+            # (N, K, nx) Jacobian was 3 % of a solve); the same arithmetic, so the same bits
+            dd = (lambda r, k: (e.dtau_dx[joints[r], k + 1] - e.dtau_dx[joints[r], k]) / dt) \
+                if grad else None
             return peak_constraint(d, dd, self.rate_limit[joints], windows)
 
         return [{"type": "ineq", "fun": lambda z: evaluate(z, False)[0],
@@ -293,7 +313,7 @@ class Shortest(_Base):
     def constraints(self):
         def torque(z, grad):
             e = self.load.evaluate(self.x_of(z), grad=grad)
-            return peak_constraint(e.tau_Nm, e.dtau_dx, self.tau_limit, self.windows)
+            return peak_constraint(e.tau_Nm, e.dtau_dx, self.tau_limit, self.padded_windows)
 
         tau_fun = lambda z: torque(z, False)[0]  # noqa: E731
         tau_jac = lambda z: self._pad(torque(z, True)[1])  # noqa: E731

@@ -424,3 +424,21 @@ def test_torque_rate_constraint_absent_without_bound(paper):
     for rate in (None, np.full(6, np.inf)):
         obj = Shortest(load, np.ones(6), Safeguards(np.ones(6), rate))
         assert obj.rate_constraints() == []
+
+
+def test_peak_constraint_picks_the_first_peak_of_uneven_windows_with_ties():
+    """The padded windows pick, per joint and window, the same sample as np.argmax over the
+    window alone (the first of equal peaks), for windows of unequal length."""
+    rng = np.random.default_rng(3)
+    values = rng.integers(-3, 4, size=(4, 23)).astype(float)  # many ties
+    values[:, 0] = 8.0  # above every other sample: a pad that reached outside its window shows
+    jac = rng.normal(size=(4, 23, 5))
+    windows = [w for w in np.array_split(np.arange(23), 6)] + [np.array([22])]
+    fun, J = peak_constraint(values, jac, np.full(4, 9.0), windows)
+    rows = []
+    for i in range(4):
+        for w in windows:
+            k = w[np.argmax(np.abs(values[i, w]))]
+            rows.append((9.0 - abs(values[i, k]), -np.sign(values[i, k]) * jac[i, k]))
+    np.testing.assert_array_equal(fun, [r[0] for r in rows])  # joint-major, as fun.ravel()
+    np.testing.assert_array_equal(J, np.array([r[1] for r in rows]))
