@@ -193,12 +193,15 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
             _together(pm, best_motion, best)
         finish(pm, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
         if not _all_found(best) and best_motion.m == sequence[-1]:
-            t0 = time.perf_counter()
+            t0, ranges_s = time.perf_counter(), best.ranges.wall_s
             fine = refine_behind(pm, best_motion, best,
                                  fine=ladder_motion(p, motion, REFINED_M))
             if fine is not None:
                 best_motion = fine
-                tried.append(_trial(fine.m, best, time.perf_counter() - t0))
+                # its wall: what is not its ranges' (the bound searched again at the finer m
+                # counts there, as for any m; seed 21 case00's parts summed to 160 s over its wall)
+                tried.append(_trial(fine.m, best, time.perf_counter() - t0
+                                    - (best.ranges.wall_s - ranges_s)))
     equalize_as_shortest(best)  # after every m and route: a shortest mode is still searched
     shortest_as_equalize(best)  # and the other way round
     best.m, best.m_tried = best_motion.m, tried
