@@ -11,7 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from motion.control_points import (AUTO_CONTROL_POINTS, SETTLE_ITERATIONS, STALL_ITERATIONS,
+from motion.control_points import (AUTO_CONTROL_POINTS, RELAXATION_ITERATIONS, SETTLE_ITERATIONS,
+                                   STALL_ITERATIONS,
                                    design_auto, ladder_motion)
 from motion.objective import Safeguards
 from motion.problem import Problem
@@ -55,12 +56,14 @@ def safeguards(study: Study) -> Safeguards:
 def problem(study: Study) -> Problem:
     """The study's :class:`motion.problem.Problem`: robot, T_n (Eq. 7), safeguards, grid; an
     auto-m study's Shortest solves stop once their level settled (``SETTLE_ITERATIONS``) and
-    every solve once its iterates stopped moving (``STALL_ITERATIONS``); a study that fixes m
+    every solve once its iterates stopped moving (``STALL_ITERATIONS``), and the relaxations
+    that rank the starts of Shortest's routes at ``RELAXATION_ITERATIONS``; a study that fixes m
     (the paper's) runs them to SLSQP's own test."""
     auto = AUTO in study.motion.control_points_list()
     return Problem(build_robot(study), zero_failure_hours(study), safeguards(study),
                    study.motion.dt_s, SETTLE_ITERATIONS if auto else 0,
-                   STALL_ITERATIONS if auto else 0)
+                   STALL_ITERATIONS if auto else 0,
+                   relaxation_maxiter=RELAXATION_ITERATIONS if auto else Problem.relaxation_maxiter)
 
 
 # Per worker process: bundle digest -> (study, problem), built once; a bundle's

@@ -61,6 +61,14 @@ SETTLE_ITERATIONS = 60
 # many iterations (motion.solver.solve's ``stall``). Measured with 30 (robustness seed 17, four
 # cases): see motion.solver.STALL_STEP.
 STALL_ITERATIONS = 30
+# An auto-m case's max-min relaxations (motion.testmode._maxmin_routes: a start and a rank for
+# Shortest's routes from the ranges' maximisers, not a bound) stop at this many iterations, not
+# their own test. Robustness seed 21's 7 cases found at m = 17 (the design alone, both budgets at
+# once): they had run 13-200 iterations each, 212 s of the designs' 1220 s; at 80, 141 s of
+# 1157 s (-5 %), and the shortest levels the same in 4 cases, +1.2 %, +0.8 % and -0.6 % in the
+# others (the same 3 starts kept in 6 cases, ranked otherwise in 4 of them). At 40 case03's level
+# came out 4.8 % lower.
+RELAXATION_ITERATIONS = 80
 # From the last m on, every solve takes its AFs on this grid from the solve grid's dynamics
 # (motion.quadrature). There the 10 ms grid's AFs are 1-2 % off the 1 ms check, more than the
 # correction rounds fold in: robustness seed 19 case00 (UR10, 9.41 kg, 1.7 s) at m = 31, the

@@ -36,6 +36,9 @@ class Problem:
     # the solves' AFs on this finer grid from the solve grid's dynamics (motion.quadrature;
     # None: on the solve grid, the paper's sum)
     af_dt_s: float | None = None
+    # the max-min relaxations that rank the starts of Shortest's routes stop at this many
+    # iterations (motion.testmode._maxmin_routes; 200: the paper study's, to their own test)
+    relaxation_maxiter: int = 200
 
     def __post_init__(self):
         T = np.asarray(self.T_n_h, dtype=float) * np.ones(self.robot.dof)

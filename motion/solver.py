@@ -62,6 +62,13 @@ class _Stalled(Exception):
 SETTLE_GAIN = 1e-3
 SETTLE_TOL = 1e-6
 SETTLE_EQ_TOL = 1e-4
+# A correction round after the first (:func:`optimize`) starts at the round before's optimum,
+# its limits and AFs rescaled by 1e-4 to 1e-3: there the settle window is at most this long.
+# Robustness seed 21 case03 (Panda, m = 17): its six later Shortest rounds ran 19-63
+# iterations, 2-5 s each, for levels within 0.1 % of their end after 0-6 iterations and within
+# 0.01 % after 1-33. With 15, that case's design took 202 s against 209 s (both at once, the
+# cores shared with three other runs), its level 0.02 % lower.
+ROUND_SETTLE = 15
 # Any solve may stop, unconverged, once its iterates stopped moving outside its constraints:
 # over ``stall`` iterations every iterate stayed within STALL_STEP (Euclidean, in z: radians
 # and the log level) of the current one, which is not within every constraint (one that is, is
@@ -360,7 +367,8 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     for rounds in range(1, max_rounds + 1):
         guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra)
         runs.append(solve(final(load, T_n / af_ratio, guards), x, maxiter=maxiter,
-                          settle=settle, stall=stall))
+                          settle=settle if rounds == 1 else min(settle, ROUND_SETTLE),
+                          stall=stall))
         x = runs[-1].x
         v = verify(robot, motion, x, **check)
         grid = load.evaluate(x, grad=False)

@@ -131,7 +131,7 @@ def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0,
     results (work counters)."""
     load = LoadModel(p.robot, motion, p.dt_s)
     T_n = p.T_n_h
-    relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=200,
+    relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=p.relaxation_maxiter,
                             stall=p.stall_iterations))
                for name, x0 in starts]
     # each relaxation's weakest joint, 1 / h on the solve grid (1 ms levels differ by 0.1-0.3 %)
