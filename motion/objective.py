@@ -81,7 +81,8 @@ def peak_constraint(values, jac, limit, windows):
     idx = windows if isinstance(windows, np.ndarray) else padded(windows)
     n = values.shape[0]
     # (N, W, L) -> each window's peak sample, one vectorised argmax (a list over windows took
-    # 0.57 s of an 8.8 s m = 17 Panda solve)
+    # 0.57 s of an 8.8 s m = 17 Panda solve, profiled; with this and the rate Jacobian below
+    # that solve took 5.5 s against 6.6 s, median of three, unprofiled)
     at = np.argmax(np.abs(values[:, idx]), axis=2)
     peak_idx = idx[np.arange(idx.shape[0]), at]  # (N, W)
     rows = np.arange(n)[:, None]

@@ -63,7 +63,8 @@ SETTLE_GAIN = 1e-3
 SETTLE_TOL = 1e-6
 SETTLE_EQ_TOL = 1e-4
 # A correction round after the first (:func:`optimize`) starts at the round before's optimum,
-# its limits and AFs rescaled by 1e-4 to 1e-3: there the settle window is at most this long.
+# its limits and AFs rescaled by what the 1 ms check measured: there the settle window is at
+# most this long.
 # Robustness seed 21 case03 (Panda, m = 17): its six later Shortest rounds ran 19-63
 # iterations, 2-5 s each, for levels within 0.1 % of their end after 0-6 iterations and within
 # 0.01 % after 1-33. With 15, that case's design took 202 s against 209 s (both at once, the
