@@ -59,11 +59,11 @@ def problem(study: Study) -> Problem:
     every solve once its iterates stopped moving (``STALL_ITERATIONS``), and the relaxations
     that rank the starts of Shortest's routes at ``RELAXATION_ITERATIONS``; a study that fixes m
     (the paper's) runs them to SLSQP's own test."""
+    budgets = dict(settle_iterations=SETTLE_ITERATIONS, stall_iterations=STALL_ITERATIONS,
+                   relaxation_maxiter=RELAXATION_ITERATIONS)
     auto = AUTO in study.motion.control_points_list()
     return Problem(build_robot(study), zero_failure_hours(study), safeguards(study),
-                   study.motion.dt_s, SETTLE_ITERATIONS if auto else 0,
-                   STALL_ITERATIONS if auto else 0,
-                   relaxation_maxiter=RELAXATION_ITERATIONS if auto else Problem.relaxation_maxiter)
+                   study.motion.dt_s, **(budgets if auto else {}))
 
 
 # Per worker process: bundle digest -> (study, problem), built once; a bundle's

@@ -33,8 +33,8 @@ from .ranges import APART, PERTURBED_STARTS, closest
 from .refine import REFINED_M, refine_behind
 from .solver import MAXITER, drake_checked
 from .modes import Design, Route, _found, _level, _with_totals
-from .testmode import (add_ranges, design, equalize_as_shortest, equalize_route, finish,
-                       improve_from, range_starts, shortest_as_equalize)
+from .testmode import (add_ranges, design, equalize_route, finish, improve_from, range_starts,
+                       stand_ins)
 from .trajectory import SplineMotion
 from .verdict import decided_below, impossible_at, together_starts
 
@@ -210,8 +210,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 # counts there, as for any m; seed 21 case00's parts summed to 160 s over its wall)
                 tried.append(_trial(fine.m, best, time.perf_counter() - t0
                                     - (best.ranges.wall_s - ranges_s)))
-    equalize_as_shortest(best)  # after every m and route: a shortest mode is still searched
-    shortest_as_equalize(best)  # and the other way round
+    stand_ins(best)  # after every m and route: each objective not found takes the other's mode
     best.m, best.m_tried = best_motion.m, tried
     # "initial" is the uniform motion of the m kept, as its CSV (altplan.tasks) shows: a mode
     # carried up from a lower m still bears that m's (the UR10 + 10 kg report's re-check

@@ -229,7 +229,7 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
     """Test modes of one cycle time for the requested objectives (shortest needs equalize).
     Each joint's reachable AF range is computed when ``ranges`` is True, or when it is None and
     ``shortest`` is asked for; False skips it (a design search adds them later, where they
-    matter: :func:`add_ranges`). ``fallback``: :func:`finish` and :func:`equalize_as_shortest`
+    matter: :func:`add_ranges`). ``fallback``: :func:`finish` and :func:`stand_ins`
     at the end (an auto-m design applies them per m and after its last m instead).
     ``uniform_maxmin``: see :func:`design_shortest`."""
     af_initial = p.verify(motion, motion.initial_x()).af  # once per cycle time
@@ -256,8 +256,7 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
                                   else "no route reached equal life; shown: the last attempt")
     if fallback:
         finish(p, motion, out, maxiter)
-        equalize_as_shortest(out, eq)
-        shortest_as_equalize(out)
+        stand_ins(out, eq)
     # Drake's check once per mode: a mode kept by finish already has it (NaN: not checked yet)
     out.cases = {name: c if np.isfinite(c.verification.drake_max_rel_diff)
                  else drake_checked(p.robot, motion, c) for name, c in out.cases.items()}
@@ -286,6 +285,13 @@ def shortest_as_equalize(d: Design) -> bool:
     at m = 59 / 31, equalize from it stopped on its iteration limit, and the case reported
     equalize `not found` beside a found equal-life mode. Returns whether it applied."""
     return _stand_in(d, "equalize", d.cases.get("shortest"))
+
+
+def stand_ins(d: Design, eq: CaseResult | None = None) -> None:
+    """Each objective not found takes the other's found mode (:func:`equalize_as_shortest`,
+    then :func:`shortest_as_equalize`)."""
+    equalize_as_shortest(d, eq)
+    shortest_as_equalize(d)
 
 
 def _stand_in(d: Design, missing: str, mode: CaseResult | None) -> bool:
