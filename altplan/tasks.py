@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from motion.control_points import (AUTO_CONTROL_POINTS, RELAXATION_ITERATIONS, SETTLE_ITERATIONS,
-                                   STALL_ITERATIONS,
+from motion.control_points import (AUTO_CONTROL_POINTS, PROGRESS_ITERATIONS,
+                                   RELAXATION_ITERATIONS, SETTLE_ITERATIONS, STALL_ITERATIONS,
                                    design_auto, ladder_motion)
 from motion.objective import Safeguards
 from motion.problem import Problem
@@ -56,10 +56,12 @@ def safeguards(study: Study) -> Safeguards:
 def problem(study: Study) -> Problem:
     """The study's :class:`motion.problem.Problem`: robot, T_n (Eq. 7), safeguards, grid; an
     auto-m study's Shortest solves stop once their level settled (``SETTLE_ITERATIONS``) and
-    every solve once its iterates stopped moving (``STALL_ITERATIONS``), and the relaxations
-    that rank the starts of Shortest's routes at ``RELAXATION_ITERATIONS``; a study that fixes m
-    (the paper's) runs them to SLSQP's own test."""
+    every solve once its iterates stopped moving (``STALL_ITERATIONS``), every equal-life solve
+    once its joints came no closer (``PROGRESS_ITERATIONS``), and the relaxations that rank the
+    starts of Shortest's routes at ``RELAXATION_ITERATIONS``; a study that fixes m (the
+    paper's) runs them to SLSQP's own test."""
     budgets = dict(settle_iterations=SETTLE_ITERATIONS, stall_iterations=STALL_ITERATIONS,
+                   progress_iterations=PROGRESS_ITERATIONS,
                    relaxation_maxiter=RELAXATION_ITERATIONS)
     auto = AUTO in study.motion.control_points_list()
     return Problem(build_robot(study), zero_failure_hours(study), safeguards(study),

@@ -61,6 +61,12 @@ SETTLE_ITERATIONS = 60
 # many iterations (motion.solver.solve's ``stall``). Measured with 30 (robustness seed 17, four
 # cases): see motion.solver.STALL_STEP.
 STALL_ITERATIONS = 30
+# An auto-m case's equal-life solves stop once their joints came no closer over this many
+# iterations (motion.solver.solve's ``progress``; measured: motion.solver.PROGRESS_SHRINK).
+# Plateaus of 25-50 iterations before a drop were common in the recorded solves (seed 22 case01,
+# UR10: the route that found it sat at its start's spread for 25-50 iterations); 40 would have
+# cut 4-11 % of the found cases' iterations, 60 0-29 %.
+PROGRESS_ITERATIONS = 60
 # An auto-m case's max-min relaxations (motion.testmode._maxmin_routes: a start and a rank for
 # Shortest's routes from the ranges' maximisers, not a bound) stop at this many iterations, not
 # their own test. Robustness seed 21's 7 cases found at m = 17 (the design alone, both budgets at

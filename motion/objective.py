@@ -134,6 +134,9 @@ class _Base:
 
     n_extra = 1  # the common level s = log a_i, after x
     equal_life = True  # a result must have equal accelerated test times
+    # its solves aim at equal life: they may stop once the joints came no closer
+    # (motion.solver.ProgressWatch)
+    watches_spread = True
     WINDOWS_PER_SPAN = 4
     ftol = 1e-12  # SLSQP's objective tolerance; the AM/GM ratio must reach ~CV^2/2 << 1e-6
 

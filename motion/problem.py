@@ -33,6 +33,9 @@ class Problem:
     # every solve stops, unconverged, once its iterates stopped moving over this many
     # iterations (0: never; motion.solver.solve's ``stall``)
     stall_iterations: int = 0
+    # equal-life solves stop, unconverged, once their joints came no closer over this many
+    # iterations (0: never; motion.solver.solve's ``progress``)
+    progress_iterations: int = 0
     # the solves' AFs on this finer grid from the solve grid's dynamics (motion.quadrature;
     # None: on the solve grid, the paper's sum)
     af_dt_s: float | None = None
@@ -51,6 +54,7 @@ class Problem:
         kw.setdefault("dt_s", self.dt_s)
         kw.setdefault("settle", self.settle_iterations)
         kw.setdefault("stall", self.stall_iterations)
+        kw.setdefault("progress", self.progress_iterations)
         kw.setdefault("af_dt_s", self.af_dt_s)
         return optimize(self.robot, motion, stages, self.T_n_h, self.safeguards, **kw)
 

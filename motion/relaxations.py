@@ -27,6 +27,7 @@ class MaxMin(Shortest):
 
     name = "maxmin"
     settles = False  # run to its own test: a start, a bound or a width, not a level
+    watches_spread = False  # it lifts the weakest joint, whatever the others do
     level_type = "ineq"
     ftol = 1e-6  # only a starting point for Shortest
 
@@ -49,6 +50,7 @@ class Reach(Shortest):
     settles = False  # run to its own test: a start, a bound or a width, not a level
     n_extra = 0
     equal_life = False
+    watches_spread = False
     # on log AF: stop when an iteration gains < 1e-4 relative. Paper robot, t_f = 2 s, three
     # starts per joint: maxima within 0.3 % of those at 1e-6, in 7.7 s instead of 13.5 s
     ftol = 1e-4
@@ -129,6 +131,7 @@ class Band(Shortest):
     settles = False  # run to its own test: a start, a bound or a width, not a level
     n_extra = 2  # l, u after x
     equal_life = False
+    watches_spread = False  # its width is its objective, run to its own test (closest's verdict)
     ftol = 1e-9
 
     def initial(self, x0):

@@ -81,6 +81,22 @@ ROUND_SETTLE = 15
 # point where they would, no iterate moved more than 0.0018 nor the level more than 4e-4.
 STALL_STEP = 1e-3
 STALLED = "stopped: no iterate moved"  # how a stalled solve's message begins
+# An equal-life solve (``objective.watches_spread``: Equalize, Shortest and the least-squares
+# Spread, not the relaxations nor the band) may stop, unconverged, once its joints stopped
+# coming together: over ``progress`` iterations the smallest spread ``max_i log a_i - min_i
+# log a_i`` of its iterates shrank by less than PROGRESS_SHRINK, and is still above
+# PROGRESS_NEAR (a solve nearer equal life is left to converge, or to motion.testmode's
+# finishing). Unlike a stall its iterates move, but go nowhere: robustness seed 22 case07
+# (Panda, 1.23 kg, 5.3 s), Equalize from the uniform motion at m = 10 ran 500 iterations, its
+# best spread 7.4x at iteration 297 and 7.1x at 500, while its iterates wandered up to 50x.
+# Recorded over seven seed-22 cases (2 not found at m = 10 and 17, 5 found; every solve's
+# spread per iteration), a 60-iteration window with 5 % would have cut 47-51 % of the
+# equal-life iterations of the two not found and 0-29 % of the found ones', none of them a
+# solve that ended at equal life (best spread below 1e-3) after the cut.
+PROGRESS_SHRINK = 0.05
+PROGRESS_NEAR = 0.01
+NO_PROGRESS = "stopped: the joints came no closer"  # how such a solve's message begins
+UNFINISHED = ("Iteration limit", STALLED, NO_PROGRESS)  # stops a longer budget would have made
 
 
 class StallWatch:
@@ -98,6 +114,25 @@ class StallWatch:
             np.linalg.norm(zi - self.recent[-1]) for zi in self.recent) < STALL_STEP)
 
 
+class ProgressWatch:
+    """Whether the smallest spread of the iterates so far shrank by less than
+    :data:`PROGRESS_SHRINK` over the last ``n`` iterates and is above :data:`PROGRESS_NEAR`
+    (``n`` = 0: never)."""
+
+    def __init__(self, n: int):
+        self.n, self.best = n, []
+
+    def stuck(self, log_a) -> bool:
+        if not self.n:
+            return False
+        spread = float(np.max(log_a) - np.min(log_a))
+        self.best.append(min(spread, self.best[-1]) if self.best else spread)
+        if len(self.best) <= self.n:
+            return False
+        now, before = self.best[-1], self.best[-self.n - 1]
+        return bool(now > PROGRESS_NEAR and now > (1.0 - PROGRESS_SHRINK) * before)
+
+
 def _within(cons, z) -> bool:
     """Whether iterate ``z`` meets every constraint of ``cons`` (SciPy's dicts)."""
     for c in cons:
@@ -109,7 +144,7 @@ def _within(cons, z) -> bool:
 
 
 def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
-          settle: int = 0, stall: int = 0) -> SolveResult:
+          settle: int = 0, stall: int = 0, progress: int = 0) -> SolveResult:
     """Minimize ``objective`` from ``x0`` with SLSQP; never raises on non-convergence.
 
     An objective may end a solve early at an accepted iterate (``objective.done(z)``, e.g. a
@@ -118,19 +153,23 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
     once its level moved less than :data:`SETTLE_GAIN` over ``settle`` iterations; that counts
     as converged too (its message says so). With ``stall`` > 0 a solve whose iterates stayed
     within :data:`STALL_STEP` of the current one over ``stall`` iterations, and which is not
-    within every constraint, ends there, unconverged (its message says so).
+    within every constraint, ends there, unconverged (its message says so). With ``progress``
+    > 0 an objective that ``watches_spread`` ends, unconverged, once its joints came no closer
+    over ``progress`` iterations (:class:`ProgressWatch`).
     """
     load = objective.load
     z0 = objective.initial(x0)
     hist_f, hist_af, last = [], [], [z0]
     watch = StallWatch(stall)
+    spread = ProgressWatch(progress if getattr(objective, "watches_spread", False) else 0)
     done = getattr(objective, "done", None)
     cons = objective.constraints()
     settle = settle if getattr(objective, "settles", False) else 0
 
     def callback(z):
         hist_f.append(float(objective.fun(z)))
-        hist_af.append(load.evaluate(objective.x_of(z), grad=False).af.tolist())
+        e = load.evaluate(objective.x_of(z), grad=False)
+        hist_af.append(e.af.tolist())
         last[0] = z
         if done is not None and len(hist_f) > 1 and done(z):
             raise _Done(objective.done_message)
@@ -142,6 +181,10 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
         if watch.stalled(z) and not _within(cons, z):
             raise _Stalled(f"{STALLED} more than {STALL_STEP:g} in {stall} iterations, "
                            "outside the constraints (SLSQP stalled)")
+        if spread.n and spread.stuck(objective.log_a(e)):
+            raise _Stalled(f"{NO_PROGRESS} in {progress} iterations (their smallest spread in "
+                           f"log AF, {spread.best[-1]:.3g}, shrank less than "
+                           f"{100 * PROGRESS_SHRINK:g} %)")
 
     callback(z0)
     t0 = time.perf_counter()
@@ -333,7 +376,7 @@ CLEARANCE_MISS_MAX_M = 0.01
 def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, dt_s: float,
              x0=None, maxiter: int = MAXITER, max_rounds: int = 4, check_dt_s: float = 1e-3,
              verify_drake: bool = True, af_initial=None, settle: int = 0,
-             stall: int = 0, af_dt_s: float | None = None) -> CaseResult:
+             stall: int = 0, progress: int = 0, af_dt_s: float | None = None) -> CaseResult:
     """Solve ``stages`` in turn (each warm-starts the next), verify at 1 ms, correct, repeat.
 
     The 10 ms grid (the paper's) misses torque peaks between samples and integrates Eq. (10)
@@ -341,9 +384,9 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     round measures both defects at 1 ms and re-solves the last stage with them folded in:
     torque (and torque-rate) limits scaled by the measured overshoot, and each joint's AF by its
     1 ms / grid ratio. Both change slowly with x, so one or two short warm-started rounds
-    settle them. The result is named after the last stage. ``settle``, ``stall``: see
-    :func:`solve`. ``af_dt_s``: the solve's AFs on that finer grid from the solve grid's
-    dynamics (:mod:`motion.quadrature`), so that a solve ends equal at 1 ms too.
+    settle them. The result is named after the last stage. ``settle``, ``stall``,
+    ``progress``: see :func:`solve`. ``af_dt_s``: the solve's AFs on that finer grid from the
+    solve grid's dynamics (:mod:`motion.quadrature`), so that a solve ends equal at 1 ms too.
     """
     load = LoadModel(robot, motion, dt_s, af_dt_s=af_dt_s)
     T_n = np.asarray(T_n_h, dtype=float) * np.ones(motion.n)
@@ -357,7 +400,7 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     runs = []
     for stage in stages[:-1]:
         runs.append(solve(stage(load, T_n, safeguards), x, maxiter=min(maxiter, 200),
-                          stall=stall))
+                          stall=stall, progress=progress))
         x = runs[-1].x
     final = stages[-1]
     ones = np.ones(motion.n)
@@ -369,7 +412,7 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra)
         runs.append(solve(final(load, T_n / af_ratio, guards), x, maxiter=maxiter,
                           settle=settle if rounds == 1 else min(settle, ROUND_SETTLE),
-                          stall=stall))
+                          stall=stall, progress=progress))
         x = runs[-1].x
         v = verify(robot, motion, x, **check)
         grid = load.evaluate(x, grad=False)

@@ -110,6 +110,7 @@ class Restricted:
         self.inner, self.sub = inner, sub
         self.load, self.ftol, self.name = inner.load, inner.ftol, inner.name
         self.equal_life = inner.equal_life
+        self.watches_spread, self.log_a = getattr(inner, "watches_spread", False), inner.log_a
         self.done_message = getattr(inner, "done_message", "")
         if getattr(inner, "done", None) is not None:
             self.done = lambda v: inner.done(self._z(v))
