@@ -27,12 +27,12 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 
-from .objective import Shortest
+from .objective import Equalize, Shortest
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .refine import REFINED_M, refine_behind
 from .solver import MAXITER, drake_checked
-from .modes import Design, Route, _found, _level, _with_totals
+from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals
 from .testmode import (add_ranges, design, equalize_route, finish, improve_from, range_starts,
                        stand_ins)
 from .trajectory import SplineMotion
@@ -315,7 +315,15 @@ def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
            maxiter: int = MAXITER) -> Design | None:
     """``prev`` (every objective found) carried to ``fine`` unchanged, and ``shortest`` tried
     from its optimum there (only the extra freedom can change it); None if it gained
-    nothing."""
+    nothing.
+
+    A climb that stopped unconverged within every limit, within :data:`FINISH_CV` of equal life
+    and above ``prev``'s level is finished by one equalize solve from where it stopped, as
+    :func:`motion.testmode.finish_shortest` finishes a design's routes. Measured (robustness
+    seed 22, both cases found at m = 10): case00 (Panda 1.83 kg, 4.8 s) climbed at m = 17 to
+    its 250-iteration limit at T_accel CV 0.03 %, level 4.99e-6 1 / h against 8.48e-7 at m = 10,
+    and was thrown away as not found ("no higher common level"; the case kept 1.35e-6); equalize
+    from there converged in 80 iterations (4.6 s) to 4.97e-6."""
     cases = {}
     for name, c in prev.cases.items():
         x = fine.carry(coarse, c.x)
@@ -329,10 +337,18 @@ def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
                    maxiter=maxiter)
     name = f"the m = {coarse.m} shortest mode"
     routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}", c))
+    attempts, how = [sh, c], ""
+    if (not _found(c) and c.feasible and c.t_accel_cv <= FINISH_CV
+            and _level(c) > _level(sh) * (1 + 1e-6)):
+        c = replace(p.optimize(fine, [Equalize], x0=c.x, verify_drake=False,
+                               af_initial=sh.af_initial, maxiter=maxiter), objective="shortest")
+        how = ", finished to equal life by equalize"
+        routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}{how}", c))
+        attempts.append(c)
     if not _found(c) or _level(c) <= _level(sh) * (1 + 1e-6):
         return None
-    cases["shortest"] = drake_checked(p.robot, fine, _with_totals(c, [sh, c]))
-    chosen["shortest"] = f"{chosen.get('shortest', '')}; then from {name} at m = {fine.m}"
+    cases["shortest"] = drake_checked(p.robot, fine, _with_totals(c, attempts))
+    chosen["shortest"] = f"{chosen.get('shortest', '')}; then from {name} at m = {fine.m}{how}"
     cases = {k: (v if k == "shortest" else drake_checked(p.robot, fine, v)) for k, v in
              cases.items()}
     return Design(cases, routes, chosen)

@@ -1,0 +1,35 @@
+"""A climb to the next m that stopped short of converging, near equal life and within every
+limit, is finished by one equalize solve (motion.control_points._climb; issue 15)."""
+
+import motion.problem as problem_module
+from conftest import stopped
+from motion.control_points import _climb
+from motion.modes import _found, _level
+from motion.objective import Equalize, Shortest
+
+
+def test_a_climb_stopped_near_equal_life_is_finished_not_thrown_away(planar_design, monkeypatch):
+    p, motion, d = planar_design
+    fine = motion.with_control_points(17)
+    real, calls = problem_module.optimize, []
+
+    def optimize(robot, mo, stages, *a, **kw):
+        c = real(robot, mo, stages, *a, **kw)
+        # the climb as it ends on vendor arms: on its iteration limit, at equal life
+        c = stopped(c) if stages[-1] is Shortest else c
+        calls.append((stages[-1], c))
+        return c
+    monkeypatch.setattr(problem_module, "optimize", optimize)
+    up = _climb(p, d, motion, fine)
+    assert [s for s, _ in calls] == [Shortest, Equalize]  # the climb, then one equalize solve
+    assert up is not None, "the stopped climb was thrown away"
+    sh = up.cases["shortest"]
+    assert _found(sh) and sh.objective == "shortest"
+    assert _level(sh) > _level(d.cases["shortest"]) * (1 + 1e-6)
+    assert up.chosen["shortest"].endswith("finished to equal life by equalize")
+    assert [r.name for r in up.routes["shortest"][-2:]] == [
+        "the m = 10 shortest mode, at m = 17",
+        "the m = 10 shortest mode, at m = 17, finished to equal life by equalize"]
+    # its work counts the mode it started from, the climb and the finishing solve
+    assert sh.solve.iterations == d.cases["shortest"].solve.iterations + sum(
+        c.solve.iterations for _, c in calls)
