@@ -317,13 +317,19 @@ def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
     from its optimum there (only the extra freedom can change it); None if it gained
     nothing.
 
-    A climb that stopped unconverged within every limit, within :data:`FINISH_CV` of equal life
-    and above ``prev``'s level is finished by one equalize solve from where it stopped, as
-    :func:`motion.testmode.finish_shortest` finishes a design's routes. Measured (robustness
-    seed 22, both cases found at m = 10): case00 (Panda 1.83 kg, 4.8 s) climbed at m = 17 to
-    its 250-iteration limit at T_accel CV 0.03 %, level 4.99e-6 1 / h against 8.48e-7 at m = 10,
-    and was thrown away as not found ("no higher common level"; the case kept 1.35e-6); equalize
-    from there converged in 80 iterations (4.6 s) to 4.97e-6."""
+    A climb that stopped unconverged within :data:`FINISH_CV` of equal life and above ``prev``'s
+    level is finished by one equalize solve from where it stopped, as
+    :func:`motion.testmode.finish_shortest` finishes a design's routes, kept if that is found.
+    Measured on robustness seed 22's two cases found at m = 10 (each climb at m = 17 ended on its
+    250-iteration limit and was thrown away as not found, "no higher common level"):
+
+    * case00 (Panda 1.83 kg, 4.8 s): T_accel CV 0.03 %, within every limit, level 4.99e-6 1 / h
+      against 8.48e-7 at m = 10 (the case kept 1.35e-6); equalize from there converged in 80
+      iterations (4.6 s) to 4.97e-6;
+    * case01 (UR10 9.98 kg, 3.4 s): CV 0.09 %, level 9.82e-7 against 2.20e-7 (kept), but an
+      elbow torque 0.67 % over its limit at 1 ms (an unconverged round is not corrected); equalize,
+      whose torque limit is a penalty, converged in 34 iterations (1.2 s) within every limit at
+      9.78e-7. So the finish does not ask the climb to be within the limits."""
     cases = {}
     for name, c in prev.cases.items():
         x = fine.carry(coarse, c.x)
@@ -338,8 +344,7 @@ def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
     name = f"the m = {coarse.m} shortest mode"
     routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}", c))
     attempts, how = [sh, c], ""
-    if (not _found(c) and c.feasible and c.t_accel_cv <= FINISH_CV
-            and _level(c) > _level(sh) * (1 + 1e-6)):
+    if not _found(c) and c.t_accel_cv <= FINISH_CV and _level(c) > _level(sh) * (1 + 1e-6):
         c = replace(p.optimize(fine, [Equalize], x0=c.x, verify_drake=False,
                                af_initial=sh.af_initial, maxiter=maxiter), objective="shortest")
         how = ", finished to equal life by equalize"

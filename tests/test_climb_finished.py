@@ -1,5 +1,9 @@
-"""A climb to the next m that stopped short of converging, near equal life and within every
-limit, is finished by one equalize solve (motion.control_points._climb; issue 15)."""
+"""A climb to the next m that stopped short of converging near equal life is finished by one
+equalize solve (motion.control_points._climb; issue 15)."""
+
+from dataclasses import replace
+
+import pytest
 
 import motion.problem as problem_module
 from conftest import stopped
@@ -8,7 +12,9 @@ from motion.modes import _found, _level
 from motion.objective import Equalize, Shortest
 
 
-def test_a_climb_stopped_near_equal_life_is_finished_not_thrown_away(planar_design, monkeypatch):
+@pytest.mark.parametrize("over", [None, "joint1 torque 100.67 % of tau_max (allowed 100.0 %)"])
+def test_a_climb_stopped_near_equal_life_is_finished_not_thrown_away(planar_design, monkeypatch,
+                                                                     over):
     p, motion, d = planar_design
     fine = motion.with_control_points(17)
     real, calls = problem_module.optimize, []
@@ -16,7 +22,10 @@ def test_a_climb_stopped_near_equal_life_is_finished_not_thrown_away(planar_desi
     def optimize(robot, mo, stages, *a, **kw):
         c = real(robot, mo, stages, *a, **kw)
         # the climb as it ends on vendor arms: on its iteration limit, at equal life
-        c = stopped(c) if stages[-1] is Shortest else c
+        if stages[-1] is Shortest:
+            c = stopped(c)
+            if over:  # as seed 22 case01's climb ended: a torque just over at 1 ms
+                c = replace(c, verification=replace(c.verification, violations=[over]))
         calls.append((stages[-1], c))
         return c
     monkeypatch.setattr(problem_module, "optimize", optimize)
