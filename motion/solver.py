@@ -182,9 +182,8 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
             raise _Stalled(f"{STALLED} more than {STALL_STEP:g} in {stall} iterations, "
                            "outside the constraints (SLSQP stalled)")
         if spread.n and spread.stuck(objective.log_a(e)):
-            raise _Stalled(f"{NO_PROGRESS} in {progress} iterations (their smallest spread in "
-                           f"log AF, {spread.best[-1]:.3g}, shrank less than "
-                           f"{100 * PROGRESS_SHRINK:g} %)")
+            raise _Stalled(f"{NO_PROGRESS} in {progress} iterations (still "
+                           f"{np.exp(spread.best[-1]):.3g}x apart at best)")
 
     callback(z0)
     t0 = time.perf_counter()

@@ -79,7 +79,7 @@ def test_a_solve_whose_joints_come_no_closer_stops_unconverged():
     cut = solve(_Apart(True), x0, maxiter=200, progress=5)
     assert not cut.converged and cut.iterations == 5
     assert cut.message.startswith(NO_PROGRESS) and cut.message.startswith(UNFINISHED)
-    assert "in 5 iterations" in cut.message and "2.3" in cut.message  # ln 10, the spread
+    assert cut.message.endswith("in 5 iterations (still 10x apart at best)")
     # an objective that does not aim at equal life (relaxations, the band) is left alone
     other = solve(_Apart(False), x0, maxiter=200, progress=5)
     assert (other.message, other.iterations) == (free.message, free.iterations)
