@@ -1,4 +1,4 @@
-"""Two iteration budgets of auto-m studies (issue 15): a correction round after the first
+"""Iteration budgets of auto-m studies (issue 15): a correction round after the first
 settles over at most ``ROUND_SETTLE`` iterations (motion.solver.optimize), and the max-min
 relaxations that rank the starts of Shortest's routes stop at the problem's
 ``relaxation_maxiter`` (motion.testmode._maxmin_routes). A study that fixes m keeps both as the
@@ -13,7 +13,7 @@ import motion.solver as solver
 import motion.testmode as testmode
 from altplan.study import load_study
 from altplan.tasks import problem
-from motion.control_points import RELAXATION_ITERATIONS, SETTLE_ITERATIONS
+from motion.control_points import PROGRESS_ITERATIONS, RELAXATION_ITERATIONS, SETTLE_ITERATIONS
 from motion.objective import Shortest
 from motion.problem import Problem
 from motion.relaxations import MaxMin
@@ -68,3 +68,6 @@ def test_only_an_auto_m_study_gets_the_shorter_budgets(tmp_path):
     assert problem(load_study(auto)).relaxation_maxiter == RELAXATION_ITERATIONS
     assert problem(load_study(fixed)).relaxation_maxiter == Problem.relaxation_maxiter == 200
     assert RELAXATION_ITERATIONS < 200
+    # equal-life solves that come no closer (motion.solver.ProgressWatch): auto m only
+    assert problem(load_study(auto)).progress_iterations == PROGRESS_ITERATIONS > 0
+    assert problem(load_study(fixed)).progress_iterations == Problem.progress_iterations == 0

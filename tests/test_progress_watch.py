@@ -1,20 +1,14 @@
 """An equal-life solve stops once its joints came no closer (issue 15): over ``progress``
 iterations the smallest spread of its iterates' log AFs shrank by less than PROGRESS_SHRINK
-(motion.solver.ProgressWatch). Only auto-m studies set it; the paper's runs are unchanged."""
+(motion.solver.ProgressWatch). Only auto-m studies set it (tests/test_later_rounds.py); the
+paper's runs are unchanged."""
 
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
-import yaml
 
-from altplan.study import load_study
-from altplan.tasks import problem
-from motion.control_points import PROGRESS_ITERATIONS
 from motion.solver import (NO_PROGRESS, PROGRESS_NEAR, PROGRESS_SHRINK, UNFINISHED,
                            ProgressWatch, solve)
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _spreads(watch, spreads):
@@ -83,15 +77,3 @@ def test_a_solve_whose_joints_come_no_closer_stops_unconverged():
     # an objective that does not aim at equal life (relaxations, the band) is left alone
     other = solve(_Apart(False), x0, maxiter=200, progress=5)
     assert (other.message, other.iterations) == (free.message, free.iterations)
-
-
-def test_only_an_auto_m_study_stops_solves_that_come_no_closer(tmp_path):
-    data = yaml.safe_load((ROOT / "tests/studies/planar2.yaml").read_text())
-    data["robot"]["urdf"] = str((ROOT / "tests/robots/planar2.urdf").resolve())
-    fixed = tmp_path / "fixed.yaml"
-    fixed.write_text(yaml.safe_dump(data))
-    del data["motion"]["control_points"]
-    auto = tmp_path / "auto.yaml"
-    auto.write_text(yaml.safe_dump(data))
-    assert problem(load_study(auto)).progress_iterations == PROGRESS_ITERATIONS > 0
-    assert problem(load_study(fixed)).progress_iterations == 0
