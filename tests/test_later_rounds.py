@@ -1,8 +1,9 @@
 """Iteration budgets of auto-m studies (issue 15): a correction round after the first
 settles over at most ``ROUND_SETTLE`` iterations (motion.solver.optimize), and the max-min
 relaxations that rank the starts of Shortest's routes stop at the problem's
-``relaxation_maxiter`` (motion.testmode._maxmin_routes). A study that fixes m keeps both as the
-paper's runs had them."""
+``relaxation_maxiter`` (motion.testmode._maxmin_routes); equal-life solves stop once their
+joints come no closer (tests/test_progress_watch.py). A study that fixes m keeps each as the
+paper's runs had it."""
 
 from dataclasses import replace
 from pathlib import Path
