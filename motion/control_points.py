@@ -64,8 +64,9 @@ STALL_ITERATIONS = 30
 # An auto-m case's equal-life solves stop once their joints came no closer over this many
 # iterations (motion.solver.solve's ``progress``; measured: motion.solver.PROGRESS_SHRINK).
 # Plateaus of 25-50 iterations before a drop were common in the recorded solves (seed 22 case01,
-# UR10: the route that found it sat at its start's spread for 25-50 iterations); 40 would have
-# cut 4-11 % of the found cases' iterations, 60 0-29 %.
+# UR10: the route that found it sat at its start's spread for 25-50 iterations); replayed on the
+# records of seven seed-22 cases, 40 would have cut 0-47 % of the five found cases' equal-life
+# iterations, 60 0-29 % (docs/benchmarks.md).
 PROGRESS_ITERATIONS = 60
 # An auto-m case's max-min relaxations (motion.testmode._maxmin_routes: a start and a rank for
 # Shortest's routes from the ranges' maximisers, not a bound) stop at this many iterations, not
