@@ -27,14 +27,14 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 
-from .objective import Equalize, Shortest
+from .objective import Shortest
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .refine import REFINED_M, refine_behind
 from .solver import MAXITER, drake_checked
 from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals
-from .testmode import (add_ranges, design, equalize_route, finish, improve_from, range_starts,
-                       stand_ins)
+from .testmode import (add_ranges, design, equalize_route, finish, finished_by_equalize,
+                       improve_from, range_starts, stand_ins)
 from .trajectory import SplineMotion
 from .verdict import decided_below, impossible_at, together_starts
 
@@ -346,8 +346,7 @@ def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
     routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}", c))
     attempts, how = [sh, c], ""
     if not _found(c) and c.t_accel_cv <= FINISH_CV and _level(c) > _level(sh) * (1 + 1e-6):
-        c = replace(p.optimize(fine, [Equalize], x0=c.x, verify_drake=False,
-                               af_initial=sh.af_initial, maxiter=maxiter), objective="shortest")
+        c = finished_by_equalize(p, fine, c.x, sh.af_initial, maxiter)
         how = ", finished to equal life by equalize"
         routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}{how}", c))
         attempts.append(c)

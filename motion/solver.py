@@ -120,7 +120,7 @@ class ProgressWatch:
     (``n`` = 0: never)."""
 
     def __init__(self, n: int):
-        self.n, self.best = n, []
+        self.n, self.best = n, deque(maxlen=n + 1)  # the smallest spread so far, per iterate
 
     def stuck(self, log_a) -> bool:
         if not self.n:

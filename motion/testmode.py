@@ -312,6 +312,15 @@ def _stand_in(d: Design, missing: str, mode: CaseResult | None) -> bool:
     return True
 
 
+def finished_by_equalize(p: Problem, motion: SplineMotion, x0, af_initial,
+                         maxiter: int = MAXITER) -> CaseResult:
+    """A shortest route that stopped near equal life at ``x0``, finished by one equalize solve
+    (named ``shortest``): equalize from there converges like a feasibility solve."""
+    c = p.optimize(motion, [Equalize], x0=x0, verify_drake=False, af_initial=af_initial,
+                   maxiter=maxiter)
+    return replace(c, objective="shortest")
+
+
 def finish_shortest(p: Problem, motion: SplineMotion, d: Design, maxiter: int = MAXITER) -> bool:
     """The best shortest route that stopped short of equal life (``d.unfinished``), finished by
     one equalize solve from where it stopped, kept as the shortest mode if that reaches equal
@@ -324,9 +333,7 @@ def finish_shortest(p: Problem, motion: SplineMotion, d: Design, maxiter: int = 
     current = d.cases["shortest"]
     if _found(current) and level <= _level(current) * (1 + 1e-6):
         return False
-    c = p.optimize(motion, [Equalize], x0=x0, verify_drake=False,
-                   af_initial=current.af_initial, maxiter=maxiter)
-    c = replace(c, objective="shortest")
+    c = finished_by_equalize(p, motion, x0, current.af_initial, maxiter)
     changed = _keep_if_better(p.robot, motion, d, f"{name}, finished to equal life by equalize",
                               c)
     d.unfinished = None  # finished once, whatever came of it (its own result not again)
