@@ -13,7 +13,9 @@ goes up
   m = 31 (Panda, 189 variables);
 * while ``shortest`` still gains more than :data:`MIN_GAIN` in its common level, up to
   :data:`CLIMB_MAX_M`: one ``shortest`` solve from the previous optimum at the next m (its
-  equalize and shortest modes carry over unchanged).
+  equalize and shortest modes carry over unchanged, :func:`motion.climb.climb`); a case that
+  stopped there because of the cap climbs once more after its ranges
+  (:func:`motion.climb.climb_past_cap`).
 
 Every m of the sequence nests the knots of the one before (m - 3 spans: 7, 14, 28), so knot
 insertion carries a motion over exactly (:meth:`SplineMotion.carry`, 1e-15 rad measured): a
@@ -27,22 +29,22 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 
-from .objective import Shortest
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .refine import REFINED_M, refine_behind
-from .solver import MAXITER, drake_checked
-from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals
-from .testmode import (add_ranges, design, equalize_route, finish, finished_by_equalize,
-                       improve_from, range_starts, stand_ins)
+from .solver import MAXITER
+from .climb import MIN_GAIN, climb, climb_past_cap
+from .modes import Design, _found, _level
+from .testmode import (add_ranges, design, equalize_route, finish, improve_from, range_starts,
+                       stand_ins)
 from .trajectory import SplineMotion
 from .verdict import decided_below, impossible_at, together_starts
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
-MIN_GAIN = 0.03  # a shortest level gaining less than 3 % at the next m ends the climb
-# A found case climbs no higher than this: one shortest solve at m = 31 from a UR5's m = 17
-# optimum gained nothing, and Panda cases at m = 31 (189 variables, ~2900 constraint rows)
-# ran over 10 min; m = 31 is for cases not found below it.
+# A found case is designed (its ranges and their routes) at no higher m than this: Panda
+# cases' ranges at m = 31 (189 variables, ~2900 constraint rows) ran over 10 min; a UR5 case
+# (robustness seed 24 case01) designed at m = 31 took 865 s against 40 s at m = 17. Above it such a case only climbs, after its ranges
+# (motion.climb.climb_past_cap); m = 31's design is for cases not found below it.
 CLIMB_MAX_M = 17
 # Above it the ranges start from the start motion and the modes only (no seeded perturbations):
 # a Panda case's ranges at m = 31 with them ran over 10 min.
@@ -145,6 +147,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     settled = False  # some m's design found every objective by its own routes
     want = bool(ranges or (ranges is None and "shortest" in objectives))
     below = None  # m -> the ranges of the m below the last, there and carried up (motion.verdict)
+    capped = None  # the m a found case stopped at because of CLIMB_MAX_M
     for m in sequence:
         mo = ladder_motion(p, motion, m)
         cap = _maxiter(m, sequence)
@@ -165,8 +168,9 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
         pm = _problem_at(p, m, sequence)
         if settled and _all_found(best):
             if m > CLIMB_MAX_M:
+                capped = m  # climbed once more after the ranges (motion.climb.climb_past_cap)
                 break
-            d = _climb(pm, best, best_motion, mo, cap)
+            d = climb(pm, best, best_motion, mo, cap)
             if d is None:
                 tried.append(Trial(m, {"shortest": "no higher common level"}, None,
                                    time.perf_counter() - t_stage))
@@ -217,6 +221,10 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 # counts there, as for any m; seed 21 case00's parts summed to 160 s over its wall)
                 tried.append(_trial(fine.m, best, time.perf_counter() - t0
                                     - (best.ranges.wall_s - ranges_s)))
+    _level_after_ranges(best, best_motion, tried)
+    if capped is not None and want and best.ranges is not None and _all_found(best) \
+            and "shortest" in best.cases:
+        best, best_motion = _past_cap(p, motion, best, best_motion, capped, sequence, tried)
     stand_ins(best)  # after every m and route: each objective not found takes the other's mode
     best.m, best.m_tried = best_motion.m, tried
     # "initial" is the uniform motion of the m kept, as its CSV (altplan.tasks) shows: a mode
@@ -225,6 +233,31 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     af0 = p.verify(best_motion, best_motion.initial_x()).af
     best.cases = {k: replace(c, af_initial=af0) for k, c in best.cases.items()}
     return best, best_motion, tried
+
+
+def _level_after_ranges(d: Design, mo: SplineMotion, tried: list) -> None:
+    """The trial of the m kept gets the shortest level found there in the end: the routes
+    from the ranges' maximisers, after its trial was recorded, may have raised it."""
+    sh = d.cases.get("shortest")
+    at = [t for t in tried if t.m == mo.m]
+    if at and sh is not None and _found(sh) and at[-1].level is not None:
+        at[-1].level = _level(sh)
+
+
+def _past_cap(p: Problem, motion: SplineMotion, best: Design, coarse: SplineMotion, m: int,
+              sequence, tried: list) -> tuple[Design, SplineMotion]:
+    """:func:`motion.climb.climb_past_cap` to ``m``, recorded in ``tried``; the design and
+    motion kept."""
+    fine = ladder_motion(p, motion, m)
+    t0, ranges_s = time.perf_counter(), best.ranges.wall_s
+    up = climb_past_cap(_problem_at(p, m, sequence), best, coarse, fine, _maxiter(m, sequence))
+    wall = time.perf_counter() - t0
+    if up is None:
+        tried.append(Trial(m, {"shortest": "no higher common level"}, None, wall))
+        return best, coarse
+    # its wall: what is not its ranges' (the bound searched again counts there)
+    tried.append(_trial(m, up, wall - (up.ranges.wall_s - ranges_s)))
+    return up, fine
 
 
 def _problem_at(p: Problem, m: int, sequence) -> Problem:
@@ -310,53 +343,6 @@ def _score(d: Design) -> tuple:
 def _better(d: Design, prev: Design) -> bool:
     a, b = _score(d), _score(prev)
     return a[0] > b[0] or (a[0] == b[0] and a[1] > b[1] * (1 + 1e-6))
-
-
-def _climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
-           maxiter: int = MAXITER) -> Design | None:
-    """``prev`` (every objective found) carried to ``fine`` unchanged, and ``shortest`` tried
-    from its optimum there (only the extra freedom can change it); None if it gained
-    nothing.
-
-    A climb that stopped unconverged within :data:`FINISH_CV` of equal life and above ``prev``'s
-    level is finished by one equalize solve from where it stopped, as
-    :func:`motion.testmode.finish_shortest` finishes a design's routes, kept if that is found.
-    Measured on robustness seed 22's two cases found at m = 10 (each climb at m = 17 ended on its
-    250-iteration limit and was thrown away as not found, "no higher common level"):
-
-    * case00 (Panda 1.83 kg, 4.8 s): T_accel CV 0.03 %, within every limit, level 4.99e-6 1 / h
-      against 8.48e-7 at m = 10 (the case kept 1.35e-6); equalize from there converged in 80
-      iterations (4.6 s) to 4.97e-6;
-    * case01 (UR10 9.98 kg, 3.4 s): CV 0.09 %, level 9.82e-7 against 2.20e-7 (kept), but an
-      elbow torque 0.67 % over its limit at 1 ms (an unconverged round is not corrected); equalize,
-      whose torque limit is a penalty, converged in 34 iterations (1.2 s) within every limit at
-      9.78e-7. So the finish does not ask the climb to be within the limits."""
-    cases = {}
-    for name, c in prev.cases.items():
-        x = fine.carry(coarse, c.x)
-        cases[name] = replace(c, x=x, verification=p.verify(fine, x))
-    routes = {k: list(v) for k, v in prev.routes.items()}
-    chosen = dict(prev.chosen)
-    sh = cases.get("shortest")
-    if sh is None:
-        return None
-    c = p.optimize(fine, [Shortest], x0=sh.x, verify_drake=False, af_initial=sh.af_initial,
-                   maxiter=maxiter)
-    name = f"the m = {coarse.m} shortest mode"
-    routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}", c))
-    attempts, how = [sh, c], ""
-    if not _found(c) and c.t_accel_cv <= FINISH_CV and _level(c) > _level(sh) * (1 + 1e-6):
-        c = finished_by_equalize(p, fine, c.x, sh.af_initial, maxiter)
-        how = ", finished to equal life by equalize"
-        routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}{how}", c))
-        attempts.append(c)
-    if not _found(c) or _level(c) <= _level(sh) * (1 + 1e-6):
-        return None
-    cases["shortest"] = drake_checked(p.robot, fine, _with_totals(c, attempts))
-    chosen["shortest"] = f"{chosen.get('shortest', '')}; then from {name} at m = {fine.m}{how}"
-    cases = {k: (v if k == "shortest" else drake_checked(p.robot, fine, v)) for k, v in
-             cases.items()}
-    return Design(cases, routes, chosen)
 
 
 def _equalize_from(p: Problem, mo, d: Design, prev: Design, coarse: SplineMotion,

@@ -1,5 +1,5 @@
 """A climb to the next m that stopped short of converging near equal life is finished by one
-equalize solve (motion.control_points._climb; issue 15)."""
+equalize solve (motion.climb.climb; issue 15)."""
 
 from dataclasses import replace
 
@@ -7,7 +7,7 @@ import pytest
 
 import motion.problem as problem_module
 from conftest import stopped
-from motion.control_points import _climb
+from motion.climb import climb
 from motion.modes import _found, _level
 from motion.objective import Equalize, Shortest
 
@@ -29,7 +29,7 @@ def test_a_climb_stopped_near_equal_life_is_finished_not_thrown_away(planar_desi
         calls.append((stages[-1], c))
         return c
     monkeypatch.setattr(problem_module, "optimize", optimize)
-    up = _climb(p, d, motion, fine)
+    up = climb(p, d, motion, fine)
     assert [s for s, _ in calls] == [Shortest, Equalize]  # the climb, then one equalize solve
     assert up is not None, "the stopped climb was thrown away"
     sh = up.cases["shortest"]
