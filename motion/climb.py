@@ -82,11 +82,12 @@ def climb_past_cap(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMoti
 
     Why after the ranges and not instead of them: the ladder stops at CLIMB_MAX_M because the
     ranges and their routes at m = 31 cost minutes (robustness seed 24 case01, UR5: 865 s
-    against 40 s). The climb alone costs one solve. Measured on robustness seed 24's UR10
-    cases found at m = 17 at 16 % of their bound (case03 at 5.8 s, case05 at 5.6 s), no torque
-    limit active, the wrists at their speed limits: the climb converged in 21 s and 20 s at
-    2.53x and 1.94x the level; the bound searched again from the three starts of the m kept
-    took 92 s and 56 s and rose 1.21x and 1.29x, so the fractions rose to 34 % and 24 %."""
+    against 40 s at m = 17). The climb alone costs one solve. Measured on robustness seed 24's
+    UR10 cases found at m = 17 at 13-16 % of their bound (case03 at 5.8 s, case05 at 5.6 s,
+    case13 at 4.2 s; no torque limit active, the wrists at their speed limits): the climb
+    converged at 2.53x, 1.94x and 4.6x the level, in 21 s, 20 s and 17 s. The bound rises with
+    m too: searched again from each joint's carried maximum it rose 1.78x and 2.16x (case03,
+    case05), so their fractions are 23 % and 15 %."""
     up = climb(p, d, coarse, fine, maxiter)
     if up is None or _level(up.cases["shortest"]) < _level(d.cases["shortest"]) * (1 + MIN_GAIN):
         return None
