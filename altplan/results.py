@@ -139,7 +139,8 @@ def _with_m(name: str, status: str, reason: str, advice: list, d: Design,
         return f"{reason}; found at {at}" + (f" ({words})" if words else ""), advice
     tried = ", ".join(str(t.m) for t in d.m_tried)
     below = getattr(d.ranges, "coarse_m", None)
-    if below is not None:  # decided by its ranges at d.m (motion.verdict)
+    climbed = d.m_tried[-1].climb_only  # its ranges carried up, but it has a design of d.m's
+    if below is not None and not climbed:  # decided by its ranges at d.m (motion.verdict)
         at += (f", the m = {below} modes carried up: m = {d.m} was decided by its ranges, "
                "with no design of its own")
     advice = [a.replace(", more control points", "") for a in advice
@@ -189,7 +190,8 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
         "control_points": design.m or (None if point is None else point.m),
         "control_points_chosen": bool(design.m),
         "control_points_tried": [{"m": t.m, "outcome": t.outcome, "level_per_h": t.level,
-                                  "wall_s": round(t.wall_s, 3)} for t in design.m_tried],
+                                  "wall_s": round(t.wall_s, 3), "climb_only": t.climb_only}
+                                 for t in design.m_tried],
         "start": 0 if point is None else point.start,
         "equal_life": status, "status_reason": reason, "advice": advice,
         "converged": bool(c.converged_equal), "feasible": bool(c.feasible),

@@ -183,7 +183,16 @@ def _row(row: dict, out: Path, proc) -> dict:
             row["bound_fraction"] = c["bound_fraction"]
     first = doc["cases"][0] if doc["cases"] else {}
     # where the case's time went: each m's design (both objectives), then its ranges
-    row["stage_wall_s"] = {str(t["m"]): t["wall_s"] for t in first.get("control_points_tried", [])}
+    tried = first.get("control_points_tried", [])
+    row["stage_wall_s"] = {str(t["m"]): t["wall_s"] for t in tried if not t.get("climb_only")}
+    # a found case's climb past CLIMB_MAX_M after its ranges (motion.climb): its wall, and the
+    # level it reached over the level it started from (the row before)
+    row["climb_wall_s"] = sum(t["wall_s"] for t in tried if t.get("climb_only"))
+    for before, t in zip(tried, tried[1:]):
+        if t.get("climb_only"):
+            row["climb_kept"] = t["outcome"].get("shortest") == "found"
+            if t["level_per_h"] and before["level_per_h"]:
+                row["climb_gain"] = t["level_per_h"] / before["level_per_h"]
     row["ranges_wall_s"] = first.get("ranges_wall_s") or 0.0
     row["ranges_routes_wall_s"] = first.get("ranges_routes_wall_s") or 0.0
     return row
@@ -212,12 +221,20 @@ def summary(rows: list[dict]) -> list[str]:
     lines.append(f"wall per case: median {np.median(walls):.0f} s, max {walls.max():.0f} s; "
                  f"m used by found shortest modes: " +
                  ", ".join(f"{m}: {ms.count(m)}" for m in sorted(set(ms))))
+    climbs = [r for r in rows if "climb_kept" in r]
+    if climbs:
+        gains = [r["climb_gain"] for r in climbs if r.get("climb_kept") and "climb_gain" in r]
+        lines.append(f"climbed past CLIMB_MAX_M after the ranges: {len(climbs)} cases, kept in "
+                     f"{sum(r['climb_kept'] for r in climbs)}" + (
+                         f"; level gained median {np.median(gains):.2f}x (min {min(gains):.2f}x, "
+                         f"max {max(gains):.2f}x)" if gains else ""))
     return lines + time_split(rows)
 
 
 def time_split(rows: list[dict]) -> list[str]:
     """Shares of the cases' wall: each m's design, the ranges, the routes from their
-    maximisers, the rest; and the median wall by the highest m a case tried."""
+    maximisers, the climbs past the cap, the rest; and the median wall by the highest m a case
+    was designed at."""
     rows = [r for r in rows if r.get("stage_wall_s") is not None]
     total = sum(r["wall_s"] for r in rows)
     if not rows or total <= 0:
@@ -230,15 +247,18 @@ def time_split(rows: list[dict]) -> list[str]:
     routes = sum(r.get("ranges_routes_wall_s", 0.0) for r in rows)
     parts = [f"m = {m} {100 * w / total:.0f} %" for m, w in sorted(stage.items(),
                                                                   key=lambda kv: int(kv[0]))]
-    rest = total - sum(stage.values()) - ranges - routes
+    climbs = sum(r.get("climb_wall_s", 0.0) for r in rows)
+    rest = total - sum(stage.values()) - ranges - routes - climbs
     out = [f"where the time went ({total:.0f} s): " + ", ".join(parts)
            + f", the ranges {100 * ranges / total:.0f} %, the routes from the ranges' maximisers "
-           f"{100 * routes / total:.0f} %, the rest {100 * rest / total:.0f} %"]
+           f"{100 * routes / total:.0f} %"
+           + (f", the climbs past the cap {100 * climbs / total:.0f} %" if climbs else "")
+           + f", the rest {100 * rest / total:.0f} %"]
     top = {}
     for r in rows:
         if r["stage_wall_s"]:
             top.setdefault(max(int(m) for m in r["stage_wall_s"]), []).append(r["wall_s"])
-    out.append("by the highest m tried: " + ", ".join(
+    out.append("by the highest m designed (a climb past the cap not counted): " + ", ".join(
         f"m = {m}: {len(w)} cases, median {np.median(w):.0f} s" for m, w in sorted(top.items())))
     return out
 

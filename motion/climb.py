@@ -3,8 +3,8 @@
 Every m of the auto-m ladder nests the knots of the one before, so a mode carried up is the
 same curve (:meth:`SplineMotion.carry`), and one ``shortest`` solve from it can only use the
 extra freedom. :func:`climb` is that step; :func:`climb_past_cap` takes it once more after the
-ranges of the m kept, for a case the ladder stopped at :data:`motion.control_points.CLIMB_MAX_M`
-while it still gained.
+ranges of the m kept, for a found case the ladder did not take above
+:data:`motion.control_points.CLIMB_MAX_M`.
 """
 
 from __future__ import annotations
@@ -14,11 +14,10 @@ from dataclasses import replace
 from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals
 from .objective import Shortest
 from .problem import Problem
-from .ranges import _lazy_bound
 from .solver import MAXITER, drake_checked
 from .testmode import finished_by_equalize
 from .trajectory import SplineMotion
-from .verdict import _FromExtremes, carried
+from .verdict import carried, from_extremes
 
 MIN_GAIN = 0.03  # a shortest level gaining less than 3 % at the next m ends the climb
 
@@ -71,30 +70,36 @@ def climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
 
 
 def climb_past_cap(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMotion,
-                   maxiter: int = MAXITER) -> Design | None:
+                   maxiter: int = MAXITER) -> tuple[Design | None, float | None]:
     """``d`` (every objective found at ``coarse``, its ranges searched there with their routes)
-    climbed to ``fine`` by :func:`climb`; None unless its level gains :data:`MIN_GAIN`. The
+    climbed to ``fine`` by :func:`climb`: the design at ``fine`` if its level gains
+    :data:`MIN_GAIN` (else None), and the level the climb reached (None: none found). The
     ranges are ``d``'s carried up (:func:`motion.verdict.carried`: the same curves, their
     searches counted as ``coarse.m``'s), widened by the modes, and the bound is searched again
-    at ``fine``, each joint from its carried maximum (the lazy bound of
-    :func:`motion.ranges.reachable`), so the bound fraction compares the mode with ``fine``'s
-    bound, not ``coarse``'s.
+    at ``fine``, each joint from its carried maximum (:func:`motion.verdict.from_extremes`), so
+    the bound fraction compares the mode with ``fine``'s bound, not ``coarse``'s.
+
+    A climb gaining less than MIN_GAIN is not kept, where the ladder below the cap keeps it and
+    stops: keeping it here costs that search of the bound at ``fine`` for a test under 3 %
+    shorter.
 
     Why after the ranges and not instead of them: the ladder stops at CLIMB_MAX_M because the
     ranges and their routes at m = 31 cost minutes (robustness seed 24 case01, UR5: 865 s
-    against 40 s at m = 17). The climb alone costs one solve. Measured on robustness seed 24's
-    UR10 cases found at m = 17 at 13-16 % of their bound (case03 at 5.8 s, case05 at 5.6 s,
-    case13 at 4.2 s; no torque limit active, the wrists at their speed limits): the climb
-    converged at 2.53x, 1.94x and 4.6x the level, in 21 s, 20 s and 17 s. The bound rises with
-    m too: searched again from each joint's carried maximum it rose 1.78x and 2.16x (case03,
+    against 40 s at m = 17); the climb is one solve and the bound's searches from the carried
+    maxima. Measured on robustness seed 24's UR10 cases found at m = 17 at 13-16 % of their
+    bound (case03 at 5.8 s, case05 at 5.6 s, case13 at 4.2 s; no torque limit active, the wrists
+    at their speed limits): the climb converged at 2.53x, 1.94x and 4.6x the level, in 21 s,
+    20 s and 17 s. The bound rises with m too: searched again it rose 1.78x and 2.16x (case03,
     case05), so their fractions are 23 % and 15 %."""
     up = climb(p, d, coarse, fine, maxiter)
-    if up is None or _level(up.cases["shortest"]) < _level(d.cases["shortest"]) * (1 + MIN_GAIN):
-        return None
+    if up is None:
+        return None, None
+    level = _level(up.cases["shortest"])
+    if level < _level(d.cases["shortest"]) * (1 + MIN_GAIN):
+        return None, level
     r = carried(p, coarse, fine, d.ranges)
     for c in up.cases.values():
         if c.feasible:
             r.add(c.x, c.verification.af)
-    af0 = p.verify(fine, fine.initial_x()).af
-    _lazy_bound(r, p.T_n_h, _FromExtremes(p, fine, [], r, 0, 0, af0))
-    return replace(up, ranges=r, ranges_routes_wall_s=d.ranges_routes_wall_s)
+    from_extremes(p, fine, r, minima=False)
+    return replace(up, ranges=r, ranges_routes_wall_s=d.ranges_routes_wall_s), level

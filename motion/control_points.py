@@ -11,8 +11,8 @@ goes up
   the quick route set of :func:`motion.testmode.design` (one least-squares route, from the
   start motion): the seeded least-squares starts of the full set cost minutes per route at
   m = 31 (Panda, 189 variables);
-* while ``shortest`` still gains more than :data:`MIN_GAIN` in its common level, up to
-  :data:`CLIMB_MAX_M`: one ``shortest`` solve from the previous optimum at the next m (its
+* while ``shortest`` still gains more than :data:`motion.climb.MIN_GAIN` in its common level,
+  up to :data:`CLIMB_MAX_M`: one ``shortest`` solve from the previous optimum at the next m (its
   equalize and shortest modes carry over unchanged, :func:`motion.climb.climb`); a case that
   stopped there because of the cap climbs once more after its ranges
   (:func:`motion.climb.climb_past_cap`).
@@ -33,7 +33,7 @@ from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .refine import REFINED_M, refine_behind
 from .solver import MAXITER
-from .climb import MIN_GAIN, climb, climb_past_cap
+from . import climb as climbing
 from .modes import Design, _found, _level
 from .testmode import (add_ranges, design, equalize_route, finish, improve_from, range_starts,
                        stand_ins)
@@ -43,8 +43,9 @@ from .verdict import decided_below, impossible_at, together_starts
 AUTO_CONTROL_POINTS = (10, 17, 31)
 # A found case is designed (its ranges and their routes) at no higher m than this: Panda
 # cases' ranges at m = 31 (189 variables, ~2900 constraint rows) ran over 10 min; a UR5 case
-# (robustness seed 24 case01) designed at m = 31 took 865 s against 40 s at m = 17. Above it such a case only climbs, after its ranges
-# (motion.climb.climb_past_cap); m = 31's design is for cases not found below it.
+# (robustness seed 24 case01) designed at m = 31 took 865 s against 40 s at m = 17. Above it
+# such a case only climbs, after its ranges (motion.climb.climb_past_cap); m = 31's design is
+# for cases not found below it.
 CLIMB_MAX_M = 17
 # Above it the ranges start from the start motion and the modes only (no seeded perturbations):
 # a Panda case's ranges at m = 31 with them ran over 10 min.
@@ -101,6 +102,9 @@ class Trial:
     # wall clock of everything tried at this m: every route with its 1 ms verification and
     # checks (the summed solver walls of its modes left those out)
     wall_s: float
+    # only the climb of a found mode after the ranges of the m below, no design of this m's
+    # own (motion.climb.climb_past_cap)
+    climb_only: bool = False
 
 
 def _trial(m: int, d: Design, wall_s: float) -> Trial:
@@ -140,14 +144,16 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 seed: int = 0, sequence=AUTO_CONTROL_POINTS) -> tuple[Design, SplineMotion, list[Trial]]:
     """The design of one case with m chosen along ``sequence``; returns the design kept, its
     motion (its m) and every m tried. ``ranges`` as for :func:`motion.testmode.design`,
-    computed at the m kept, and for a case not found below the last m first there
-    (:mod:`motion.verdict`: if they do not overlap at the last m either, it has no design)."""
+    computed at the m designed last, and for a case not found below the last m first there
+    (:mod:`motion.verdict`: if they do not overlap at the last m either, it has no design); a
+    found case that climbs past :data:`CLIMB_MAX_M` after them carries them up
+    (:func:`motion.climb.climb_past_cap`)."""
     tried: list[Trial] = []
     best = best_motion = None
     settled = False  # some m's design found every objective by its own routes
     want = bool(ranges or (ranges is None and "shortest" in objectives))
     below = None  # m -> the ranges of the m below the last, there and carried up (motion.verdict)
-    capped = None  # the m a found case stopped at because of CLIMB_MAX_M
+    capped = None  # the m a found case did not go on to because of CLIMB_MAX_M
     for m in sequence:
         mo = ladder_motion(p, motion, m)
         cap = _maxiter(m, sequence)
@@ -170,7 +176,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
             if m > CLIMB_MAX_M:
                 capped = m  # climbed once more after the ranges (motion.climb.climb_past_cap)
                 break
-            d = climb(pm, best, best_motion, mo, cap)
+            d = climbing.climb(pm, best, best_motion, mo, cap)
             if d is None:
                 tried.append(Trial(m, {"shortest": "no higher common level"}, None,
                                    time.perf_counter() - t_stage))
@@ -197,7 +203,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
         if best is None or _better(d, best) or _score(d) == _score(best) == (0, 0.0):
             best, best_motion = d, mo
         if settled and _all_found(best) and ("shortest" not in best.cases
-                                             or (gain is not None and gain < MIN_GAIN)):
+                                             or (gain is not None and gain < climbing.MIN_GAIN)):
             break
     if want and best.ranges is None:
         # only what decides (motion.ranges.reachable, lazy): the bound, and for a case not
@@ -211,6 +217,7 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
         if not _all_found(best):
             _together(pm, best_motion, best)
         finish(pm, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
+        _ended_after_ranges(best, best_motion, tried)
         if not _all_found(best) and best_motion.m == sequence[-1]:
             t0, ranges_s = time.perf_counter(), best.ranges.wall_s
             fine = refine_behind(pm, best_motion, best,
@@ -221,7 +228,6 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
                 # counts there, as for any m; seed 21 case00's parts summed to 160 s over its wall)
                 tried.append(_trial(fine.m, best, time.perf_counter() - t0
                                     - (best.ranges.wall_s - ranges_s)))
-    _level_after_ranges(best, best_motion, tried)
     if capped is not None and want and best.ranges is not None and _all_found(best) \
             and "shortest" in best.cases:
         best, best_motion = _past_cap(p, motion, best, best_motion, capped, sequence, tried)
@@ -235,13 +241,14 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
     return best, best_motion, tried
 
 
-def _level_after_ranges(d: Design, mo: SplineMotion, tried: list) -> None:
-    """The trial of the m kept gets the shortest level found there in the end: the routes
-    from the ranges' maximisers, after its trial was recorded, may have raised it."""
-    sh = d.cases.get("shortest")
-    at = [t for t in tried if t.m == mo.m]
-    if at and sh is not None and _found(sh) and at[-1].level is not None:
-        at[-1].level = _level(sh)
+def _ended_after_ranges(d: Design, mo: SplineMotion, tried: list) -> None:
+    """The trial of the m kept says how its objectives ended there in the end: the routes from
+    the ranges' maximisers (and finishing), after the trial was recorded, may have raised the
+    shortest level or found an objective."""
+    at = [i for i, t in enumerate(tried) if t.m == mo.m]
+    if at:
+        t = tried[at[-1]]
+        tried[at[-1]] = replace(_trial(mo.m, d, t.wall_s), climb_only=t.climb_only)
 
 
 def _past_cap(p: Problem, motion: SplineMotion, best: Design, coarse: SplineMotion, m: int,
@@ -250,13 +257,19 @@ def _past_cap(p: Problem, motion: SplineMotion, best: Design, coarse: SplineMoti
     motion kept."""
     fine = ladder_motion(p, motion, m)
     t0, ranges_s = time.perf_counter(), best.ranges.wall_s
-    up = climb_past_cap(_problem_at(p, m, sequence), best, coarse, fine, _maxiter(m, sequence))
+    up, level = climbing.climb_past_cap(_problem_at(p, m, sequence), best, coarse, fine,
+                                        _maxiter(m, sequence))
     wall = time.perf_counter() - t0
     if up is None:
-        tried.append(Trial(m, {"shortest": "no higher common level"}, None, wall))
+        gain = None if level is None else level / _level(best.cases["shortest"]) - 1.0
+        why = ("no higher common level" if gain is None or gain <= 0 else
+               f"{100 * gain:.1f} % higher, under the {100 * climbing.MIN_GAIN:g} % a climb "
+               "must gain")
+        tried.append(Trial(m, {"shortest": why}, level, wall, climb_only=True))
         return best, coarse
     # its wall: what is not its ranges' (the bound searched again counts there)
-    tried.append(_trial(m, up, wall - (up.ranges.wall_s - ranges_s)))
+    t = _trial(m, up, wall - (up.ranges.wall_s - ranges_s))
+    tried.append(replace(t, climb_only=True))
     return up, fine
 
 

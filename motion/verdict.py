@@ -74,11 +74,13 @@ class _FromExtremes(_Rounds):
         return self.queue[key]
 
 
-def from_extremes(p: Problem, motion: SplineMotion, ranges: JointRanges) -> None:
-    """Widen ``ranges`` by the lazy searches of :func:`motion.ranges.reachable` (the bound, then
-    the highest minimum until they overlap), each joint and sense from its own extreme only."""
+def from_extremes(p: Problem, motion: SplineMotion, ranges: JointRanges,
+                  minima: bool = True) -> None:
+    """Widen ``ranges`` by the lazy searches of :func:`motion.ranges.reachable` (the bound, then,
+    with ``minima``, the highest minimum until they overlap), each joint and sense from its own
+    extreme only."""
     af0 = p.verify(motion, motion.initial_x()).af
-    _lazy(ranges, p.T_n_h, _FromExtremes(p, motion, [], ranges, 0, 0, af0), minima=True)
+    _lazy(ranges, p.T_n_h, _FromExtremes(p, motion, [], ranges, 0, 0, af0), minima=minima)
 
 
 def decided_below(p: Problem, coarse: SplineMotion, fine: SplineMotion,
