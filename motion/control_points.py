@@ -29,11 +29,11 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 
+from . import climb as climbing
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .refine import REFINED_M, refine_behind
 from .solver import MAXITER
-from . import climb as climbing
 from .modes import Design, _found, _level
 from .testmode import (add_ranges, design, equalize_route, finish, improve_from, range_starts,
                        stand_ins)
