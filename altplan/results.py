@@ -135,12 +135,18 @@ def _with_m(name: str, status: str, reason: str, advice: list, d: Design,
     if getattr(d, "joint_m", None):  # one joint refined beyond the others (motion.refine)
         fine = [n for n, m in zip(names or [], d.joint_m) if m == max(d.joint_m)]
         at += f" for {', '.join(fine) or 'one joint'}, m = {min(d.joint_m)} for the others"
+    last = d.m_tried[-1]
+    if last.climb_only and last.m == d.m and len(d.m_tried) > 1:  # motion.climb.climb_past_cap
+        below = d.m_tried[-2].m
+        at += (f", climbed from the m = {below} mode after its ranges" if name == "shortest" else
+               f", the m = {below} mode carried up unchanged (the same curve)")
     if status == FOUND:
         return f"{reason}; found at {at}" + (f" ({words})" if words else ""), advice
     tried = ", ".join(str(t.m) for t in d.m_tried)
     below = getattr(d.ranges, "coarse_m", None)
-    climbed = d.m_tried[-1].climb_only  # its ranges carried up, but it has a design of d.m's
-    if below is not None and not climbed:  # decided by its ranges at d.m (motion.verdict)
+    # decided by its ranges at d.m (motion.verdict); a climbed case's ranges are carried up too,
+    # but it has a design of d.m's own
+    if below is not None and not last.climb_only:
         at += (f", the m = {below} modes carried up: m = {d.m} was decided by its ranges, "
                "with no design of its own")
     advice = [a.replace(", more control points", "") for a in advice

@@ -89,12 +89,17 @@ def test_a_climbed_case_is_not_said_to_have_no_design_of_its_own(planar_design):
     d.ranges = witnessed(p, motion, [d.cases["shortest"].x])
     d.ranges.coarse_m = 10
     d.m = 17
-    d.m_tried = [Trial(10, {"shortest": "found"}, 1e-6, 1.0),
-                 Trial(17, {"shortest": "found"}, 2e-6, 1.0, climb_only=True)]
+    both = {"shortest": "found", "equalize": "found"}
+    d.m_tried = [Trial(10, both, 1e-6, 1.0), Trial(17, both, 2e-6, 1.0, climb_only=True)]
     reason, _ = _with_m("shortest", NOT_FOUND, "not equal", [], d)
-    assert reason == "not equal (tried m = 10, 17; shown: m = 17)"
+    assert reason == ("not equal (tried m = 10, 17; shown: m = 17, climbed from the m = 10 mode "
+                      "after its ranges)")
     reason, _ = _with_m("shortest", FOUND, "equal", [], d)
-    assert reason == "equal; found at m = 17 (m = 10: found)"
+    assert reason == ("equal; found at m = 17, climbed from the m = 10 mode after its ranges "
+                      "(m = 10: found)")
+    reason, _ = _with_m("equalize", FOUND, "equal", [], d)
+    assert reason == ("equal; found at m = 17, the m = 10 mode carried up unchanged (the same "
+                      "curve) (m = 10: found)")
     d.m_tried[-1] = Trial(17, {"shortest": "ranges do not overlap"}, None, 1.0)  # impossible_at
     reason, _ = _with_m("shortest", NOT_FOUND, "not equal", [], d)
     assert "was decided by its ranges, with no design of its own" in reason
