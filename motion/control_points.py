@@ -260,11 +260,10 @@ def _past_cap(p: Problem, motion: SplineMotion, best: Design, coarse: SplineMoti
     up, level = climbing.climb_past_cap(_problem_at(p, m, sequence), best, coarse, fine,
                                         _maxiter(m, sequence))
     wall = time.perf_counter() - t0
-    if up is None:
-        gain = None if level is None else level / _level(best.cases["shortest"]) - 1.0
-        why = ("no higher common level" if gain is None or gain <= 0 else
-               f"{100 * gain:.1f} % higher, under the {100 * climbing.MIN_GAIN:g} % a climb "
-               "must gain")
+    if up is None:  # a level is one the climb found above the mode's (motion.climb.climb)
+        why = ("no higher common level" if level is None else
+               f"{100 * (level / _level(best.cases['shortest']) - 1):.1f} % higher, under the "
+               f"{100 * climbing.MIN_GAIN:g} % a climb must gain")
         tried.append(Trial(m, {"shortest": why}, level, wall, climb_only=True))
         return best, coarse
     # its wall: what is not its ranges' (the bound searched again counts there)
