@@ -1,5 +1,9 @@
 """Shared test helpers (importable as ``from conftest import ...``)."""
 
+import importlib
+
+importlib.import_module("altplan")  # first, before numpy: one BLAS thread (altplan/__init__.py)
+
 import copy
 import shutil
 import subprocess
