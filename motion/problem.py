@@ -42,6 +42,10 @@ class Problem:
     # the max-min relaxations that rank the starts of Shortest's routes stop at this many
     # iterations (motion.testmode._maxmin_routes; 200: the paper study's, to their own test)
     relaxation_maxiter: int = 200
+    # the solve grids put a sample on every knot, each grid's step shortened to a whole
+    # fraction of a knot span (SplineMotion.knot_grid_dt); False: the study's step as it is,
+    # the paper's
+    knot_grid: bool = False
 
     def __post_init__(self):
         T = np.asarray(self.T_n_h, dtype=float) * np.ones(self.robot.dof)
@@ -50,13 +54,18 @@ class Problem:
 
     def optimize(self, motion: SplineMotion, stages, **kw) -> CaseResult:
         """:func:`motion.solver.optimize` of ``stages`` on this problem (``dt_s`` may be given:
-        the ranges solve on a coarser grid)."""
-        kw.setdefault("dt_s", self.dt_s)
+        the ranges solve on a coarser grid; either is put on the knots with ``knot_grid``)."""
+        kw["dt_s"] = self.grid(motion, kw.get("dt_s"))
         kw.setdefault("settle", self.settle_iterations)
         kw.setdefault("stall", self.stall_iterations)
         kw.setdefault("progress", self.progress_iterations)
         kw.setdefault("af_dt_s", self.af_dt_s)
         return optimize(self.robot, motion, stages, self.T_n_h, self.safeguards, **kw)
+
+    def grid(self, motion: SplineMotion, dt_s: float | None = None) -> float:
+        """The step of a solve grid of ``motion`` asked at ``dt_s`` (None: the study's)."""
+        dt = self.dt_s if dt_s is None else dt_s
+        return motion.knot_grid_dt(dt) if self.knot_grid else dt
 
     def check(self) -> dict:
         """The keyword arguments of :func:`motion.solver.verify` for these safeguards (no Drake

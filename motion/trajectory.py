@@ -102,6 +102,20 @@ class SplineMotion:
         free, *_ = np.linalg.lstsq(B[:, 2:-2], rhs, rcond=None)  # (m-4, N)
         return free.T.ravel()
 
+    def knot_grid_dt(self, dt_s: float) -> float:
+        """The longest step up to ``dt_s`` that puts a sample on every knot: a knot span
+        ``t_f / (m - k)`` in whole steps.
+
+        Why: the cubic's acceleration is piecewise linear, so a torque's peak (``M qdd`` and
+        more) is most often at a knot, between the samples of a grid that does not hit them.
+        Measured on robustness seed 25 case10 (UR5, 5.8 s, m = 31, spans 207 ms; its modes and
+        maximisers carried from m = 17, 8 motions x 6 joints): the sampled peak missed the
+        1 ms one by up to 3.1 % (90th percentile 1.7 %) on the 20 ms grid and 2.1 % (0.84 %) on
+        the 10 ms grid; on 18.8 ms and 9.86 ms grids that hit the knots, by up to 0.05 % and
+        0.02 %, with 6 % and 1.4 % more samples."""
+        span = self.t_f_s / (self.m - self.k)
+        return span / int(np.ceil(span / dt_s - 1e-9))
+
     def time_grid(self, dt_s: float) -> np.ndarray:
         k = int(round(self.t_f_s / dt_s))
         if not np.isclose(k * dt_s, self.t_f_s, rtol=0, atol=1e-9 * max(1.0, self.t_f_s)):
