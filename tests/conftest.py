@@ -50,6 +50,19 @@ BACKGROUND = {"ur5_keepout.yaml": ("2", lambda item: item.get_closest_marker("ke
 _started: dict = {}
 
 
+def planar_auto_and_fixed(folder: Path) -> tuple[Path, Path]:
+    """The two-link arm's study written twice into ``folder``: with ``control_points: auto``
+    (the default, the field left out) and with its own fixed m."""
+    data = yaml.safe_load((ROOT / "tests/studies/planar2.yaml").read_text())
+    data["robot"]["urdf"] = str((ROOT / "tests/robots/planar2.urdf").resolve())
+    fixed = folder / "fixed.yaml"
+    fixed.write_text(yaml.safe_dump(data))
+    del data["motion"]["control_points"]
+    auto = folder / "auto.yaml"
+    auto.write_text(yaml.safe_dump(data))
+    return auto, fixed
+
+
 def _command(study: str, out: Path, times: str) -> list[str]:
     return ["run", str(ROOT / "studies" / study), "-o", str(out), "--no-pdf", "--cycle-times",
             times, "--jobs", "2", "--objective", "both"]

@@ -2,19 +2,17 @@
 cubic's piecewise-linear acceleration puts most torque peaks (motion.trajectory.knot_grid_dt);
 a study that fixes m keeps its own grid, as the paper's runs had it."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from altplan.study import load_study
 from altplan.tasks import problem
+from conftest import planar_auto_and_fixed
 from motion.load import LoadModel
 from motion.solver import sample_motion
 from motion.trajectory import SplineMotion
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize("t_f_s, m, dt_s", [(5.8, 31, 0.02), (2.0, 10, 0.01), (3.3, 17, 0.01),
@@ -29,19 +27,8 @@ def test_the_knot_grid_hits_every_knot_and_never_steps_longer(t_f_s, m, dt_s):
     assert np.abs(t[:, None] - knots[None, :]).min(axis=0).max() < 1e-9
 
 
-def _studies(tmp_path):
-    data = yaml.safe_load((ROOT / "tests/studies/planar2.yaml").read_text())
-    data["robot"]["urdf"] = str((ROOT / "tests/robots/planar2.urdf").resolve())
-    fixed = tmp_path / "fixed.yaml"
-    fixed.write_text(yaml.safe_dump(data))
-    del data["motion"]["control_points"]
-    auto = tmp_path / "auto.yaml"
-    auto.write_text(yaml.safe_dump(data))
-    return load_study(auto), load_study(fixed)
-
-
 def test_only_an_auto_m_study_solves_on_the_knots(tmp_path):
-    auto, fixed = _studies(tmp_path)
+    auto, fixed = map(load_study, planar_auto_and_fixed(tmp_path))
     motion = SplineMotion(np.zeros(2), np.ones(2), 2.3, 17, 3)
     pa, pf = problem(auto), problem(fixed)
     assert pa.knot_grid and not pf.knot_grid

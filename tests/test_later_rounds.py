@@ -6,20 +6,18 @@ joints come no closer (tests/test_progress_watch.py). A study that fixes m keeps
 paper's runs had it."""
 
 from dataclasses import replace
-from pathlib import Path
 
-import yaml
 
 import motion.solver as solver
 import motion.testmode as testmode
 from altplan.study import load_study
+from conftest import planar_auto_and_fixed
 from altplan.tasks import problem
 from motion.control_points import PROGRESS_ITERATIONS, RELAXATION_ITERATIONS, SETTLE_ITERATIONS
 from motion.objective import Shortest
 from motion.problem import Problem
 from motion.relaxations import MaxMin
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _recording(monkeypatch, module):
@@ -59,13 +57,7 @@ def test_the_relaxations_stop_at_the_problems_budget(planar_design, monkeypatch)
 
 
 def test_only_an_auto_m_study_gets_the_shorter_budgets(tmp_path):
-    data = yaml.safe_load((ROOT / "tests/studies/planar2.yaml").read_text())
-    data["robot"]["urdf"] = str((ROOT / "tests/robots/planar2.urdf").resolve())
-    fixed = tmp_path / "fixed.yaml"
-    fixed.write_text(yaml.safe_dump(data))
-    del data["motion"]["control_points"]
-    auto = tmp_path / "auto.yaml"
-    auto.write_text(yaml.safe_dump(data))
+    auto, fixed = planar_auto_and_fixed(tmp_path)
     assert problem(load_study(auto)).relaxation_maxiter == RELAXATION_ITERATIONS
     assert problem(load_study(fixed)).relaxation_maxiter == Problem.relaxation_maxiter == 200
     assert RELAXATION_ITERATIONS < 200
