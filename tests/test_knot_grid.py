@@ -2,7 +2,6 @@
 cubic's piecewise-linear acceleration puts most torque peaks (motion.trajectory.knot_grid_dt);
 a study that fixes m keeps its own grid, as the paper's runs had it."""
 
-
 import numpy as np
 import pytest
 
