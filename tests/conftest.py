@@ -68,7 +68,10 @@ def _command(study: str, out: Path, times: str) -> list[str]:
             times, "--jobs", "2", "--objective", "both"]
 
 
-SHARED_RUNS = ("shipped_run", "planar2_run")  # session fixtures that each make a run
+# fixtures that each make a run or a design (session and module ones): the tests that use one
+# go to one process under make test, so it is made once (shortest2 and searched, 19-21 s each,
+# had been made in both processes)
+SHARED_RUNS = ("shipped_run", "planar2_run", "shortest2", "searched")
 
 
 def pytest_collection_modifyitems(config, items):
