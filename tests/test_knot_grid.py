@@ -13,7 +13,6 @@ from motion.solver import sample_motion
 from motion.trajectory import SplineMotion
 
 
-
 @pytest.mark.parametrize("t_f_s, m, dt_s", [(5.8, 31, 0.02), (2.0, 10, 0.01), (3.3, 17, 0.01),
                                              (1.5, 59, 0.02)])
 def test_the_knot_grid_hits_every_knot_and_never_steps_longer(t_f_s, m, dt_s):
