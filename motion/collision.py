@@ -372,12 +372,15 @@ class ClearanceGrid:
 
     ACTIVE_MARGIN_M = 0.10
 
-    def __init__(self, scene: Scene, motion, solve_dt_s: float, required_m: float):
+    def __init__(self, scene: Scene, motion, solve_dt_s: float, required_m: float,
+                 times_s=()):
         self.scene, self.motion, self.required_m = scene, motion, float(required_m)
         stride = max(1, round(CLEARANCE_DT_S / solve_dt_s))
         t = motion.time_grid(solve_dt_s)[::stride]
         if t[-1] < motion.t_f_s:
             t = np.append(t, motion.t_f_s)
+        if len(times_s):  # pinned where the 1 ms check found the clearance missed
+            t = np.unique(np.concatenate([t, np.clip(times_s, 0.0, motion.t_f_s)]))
         self.t_s = t
         self.B_all = motion.basis(t, 0)  # (K, m)
         self.B = self.B_all[:, 2:motion.m - 2]  # (K, nf): dq_i/dx_il

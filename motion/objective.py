@@ -38,18 +38,21 @@ class Safeguards:
     clearance_extra_m: float = 0.0  # added to the work cell's clearance inside the solve
     # allowed fraction of q̇_max (a safety controller's speed limit below the robot's); None: 1
     speed_margin: np.ndarray | None = None
+    # times [s] the solve's clearance grid samples besides its own (motion.solver.optimize)
+    clearance_times_s: tuple[float, ...] = ()
 
     def scaled(self, tau=1.0, rate=1.0, avg_torque=1.0, avg_speed=1.0,
-               clearance_extra_m: float = 0.0) -> "Safeguards":
+               clearance_extra_m: float = 0.0, clearance_times_s=()) -> "Safeguards":
         """The same safeguards with each limit multiplied by a per-joint factor (and the
-        clearance raised by ``clearance_extra_m``)."""
+        clearance raised by ``clearance_extra_m``, sampled at ``clearance_times_s`` too)."""
         def mul(v, f):
             return None if v is None else np.asarray(v, float) * f
         return Safeguards(np.asarray(self.torque_margin, float) * tau,
                           mul(self.torque_rate_max_Nm_s, rate),
                           mul(self.avg_torque_max_Nm, avg_torque),
                           mul(self.avg_speed_max_rad_s, avg_speed),
-                          self.clearance_extra_m + clearance_extra_m, self.speed_margin)
+                          self.clearance_extra_m + clearance_extra_m, self.speed_margin,
+                          tuple(self.clearance_times_s) + tuple(clearance_times_s))
 
 
 def _finite_or_none(v):
@@ -130,7 +133,7 @@ class _Base:
         scene = robot_scene(robot)
         self.clearance = None if scene is None else ClearanceGrid(
             scene, motion, load.dt_s, robot.geometry.workcell.clearance_m
-            + safeguards.clearance_extra_m)
+            + safeguards.clearance_extra_m, safeguards.clearance_times_s)
 
     n_extra = 1  # the common level s = log a_i, after x
     equal_life = True  # a result must have equal accelerated test times

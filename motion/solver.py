@@ -406,9 +406,10 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     af_ratio, tau_scale, rate_scale, avg_scale = ones, ones, ones, (ones, ones)
     base = Safeguards(margin, rate, robot.tau_avg_max_Nm, robot.speed_avg_max_rad_s,
                       safeguards.clearance_extra_m, safeguards.speed_margin)
-    clear_extra = 0.0
+    clear_extra, clear_times = 0.0, ()
     for rounds in range(1, max_rounds + 1):
-        guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra)
+        guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra,
+                             clearance_times_s=clear_times)
         runs.append(solve(final(load, T_n / af_ratio, guards), x, maxiter=maxiter,
                           settle=settle if rounds == 1 else min(settle, ROUND_SETTLE),
                           stall=stall, progress=progress))
@@ -450,6 +451,7 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         deficit_m = 0.0 if clear_ok else v.clearance_required_m - v.min_clearance_m
         if not clear_ok and runs[-1].converged and deficit_m <= CLEARANCE_MISS_MAX_M:
             clear_extra += deficit_m + 1e-4
+        clear_times += _missed_at(v)
         equal = not final.equal_life or _cv(T_n / np.asarray(v.af)) <= CV_TARGET
         # A solve that stopped inside an obstacle may have met a pair it did not constrain (only
         # pairs near the clearance at its start are: collision.ClearanceGrid); one re-solve
@@ -461,6 +463,20 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
             break
     case = CaseResult(motion.t_f_s, final.name, x, _merge(runs), v, af_initial, rounds, T_n)
     return drake_checked(robot, motion, case, check_dt_s) if verify_drake else case
+
+
+def _missed_at(v: Verification) -> tuple[float, ...]:
+    """The times of the 1 ms clearance minima below the clearance (overall and per pair class),
+    which the next round's clearance grid samples too: a sharp minimum falls between its 40 ms
+    samples. Robustness seed 25 case06 (UR10, 5.6 s, m = 31): the forearm came 19.4 mm from the
+    payload at t = 4.414 s with the grid's nearest sample 14 ms away at 24.9 mm (the distance's
+    curvature there ~64 m/s^2), and three rounds raising every pair's clearance by the miss
+    (3.3, then 4.1 mm) left it 0.6 mm short each time: the climb was thrown away."""
+    if v.min_clearance_m is None or v.min_clearance_m >= v.clearance_required_m:
+        return ()
+    times = {v.clearance_t_s} | {t for _, d, _, t in v.clearance_by_class
+                                 if d < v.clearance_required_m}
+    return tuple(sorted(times))
 
 
 def drake_checked(robot: Robot, motion: SplineMotion, case: CaseResult,

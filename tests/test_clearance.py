@@ -318,3 +318,66 @@ def test_the_check_queries_less_and_finds_the_same_minima(path):
     # a bound that ignores the motion between the queried samples would miss minima
     arms = scene.lever_arms
     assert arms.shape == (scene.n_pairs, robot.dof) and np.all(arms >= 0) and arms.max() > 0.3
+
+
+def _uniform(study, t_f_s=2.0, m=8):
+    q0 = np.radians([j.start_deg for j in study.joints])
+    qf = np.radians([j.end_deg for j in study.joints])
+    return SplineMotion(q0, qf, t_f_s, m)
+
+
+def test_a_pinned_time_is_sampled_by_the_clearance_grid():
+    """The times the 1 ms check found too close are samples of the next solve's grid: there
+    its constraint is the 1 ms distance, where the 40 ms grid alone missed the minimum. (A
+    clearance of 1 m makes every pair a constraint, so each pair's smallest grid value shows; a
+    0.5 s cycle makes the distance curves sharp.)"""
+    study, robot = _robot()
+    scene = robot_scene(robot)
+    motion = _uniform(study, 0.5)
+    x = motion.initial_x()
+    t = motion.time_grid(1e-3)
+    D = scene.distances(motion.control_points(x) @ motion.basis(t, 0).T)
+
+    def per_pair(grid):
+        v = grid.values(x)
+        assert list(grid.active) == list(range(scene.n_pairs))
+        return v.reshape(-1, scene.n_pairs).min(axis=0) + 1.0
+
+    plain = per_pair(ClearanceGrid(scene, motion, 0.01, 1.0))
+    p = int(np.argmax(plain - D.min(axis=1)))  # the pair the grid missed most
+    k = int(np.argmin(D[p]))
+    assert plain[p] - D[p, k] > 1e-4
+    grid = ClearanceGrid(scene, motion, 0.01, 1.0, times_s=[t[k]])
+    assert t[k] in grid.t_s
+    assert per_pair(grid)[p] == pytest.approx(D[p, k], abs=1e-9)
+    assert grid.jacobian(x).shape == (grid.values(x).size, x.size)
+
+
+def test_a_clearance_miss_is_sampled_in_the_next_round(monkeypatch):
+    """optimize's next round samples the clearance where the 1 ms check found it too close
+    (per class), and keeps those times in the rounds after."""
+    import motion.solver as S
+    from motion.objective import Equalize
+    study, robot = _robot()
+    motion = _uniform(study)
+    seen, verify = [], S.verify
+
+    def solve(objective, x0, **kw):
+        seen.append(tuple(objective.clearance.t_s))
+        return S.SolveResult(np.asarray(x0, float), True, "stub", 0, 0, 0, 0.0)
+
+    def too_close(*a, **k):
+        v = verify(*a, **k)
+        t = 0.777 if len(seen) == 1 else 1.333
+        return replace(v, min_clearance_m=0.001, clearance_t_s=t,
+                       clearance_by_class=(("payload-floor", 0.001, "payload / floor", t),
+                                           ("robot-self", 0.5, "a / b", 0.1)))
+
+    from dataclasses import replace
+    monkeypatch.setattr(S, "solve", solve)
+    monkeypatch.setattr(S, "verify", too_close)
+    S.optimize(robot, motion, [Equalize], np.ones(robot.dof),
+               S.Safeguards(np.ones(robot.dof)), dt_s=0.01, max_rounds=3, verify_drake=False)
+    assert len(seen) == 3
+    assert 0.777 not in seen[0] and 0.1 not in seen[1]
+    assert 0.777 in seen[1] and {0.777, 1.333} <= set(seen[2])
