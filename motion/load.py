@@ -85,6 +85,13 @@ class LoadModel:
             dS1[i, i * nf:(i + 1) * nf] = own[i]
         return S1, dS1
 
+    def averages(self, e: LoadEval) -> tuple[np.ndarray, np.ndarray]:
+        """The equivalent torque (Eq. 8) and average speed (Eq. 9) per joint as the solve
+        constrains them (:meth:`motion.objective.Objective.average_constraints`): from ``e``'s
+        AF (on ``af_dt_s``'s grid if set) and the solve grid's speed integral."""
+        S1, _ = self.speed_integral(e)
+        return ((e.af / self.af_scale) / S1) ** (1.0 / self.alpha), S1 / self.motion.t_f_s
+
     def evaluate(self, x, grad: bool = True) -> LoadEval:
         x = np.asarray(x, dtype=float)
         key = x.tobytes()

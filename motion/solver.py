@@ -417,8 +417,11 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         v = verify(robot, motion, x, **check)
         grid = load.evaluate(x, grad=False)
         af_ratio = np.asarray(v.af) / grid.af
-        # average torque/speed: the grid's quadrature error, folded in like the AFs' (2e-4 aim)
-        teq_grid, weq_grid = averages(grid.qd_rad_s, grid.tau_Nm, robot.alpha, dt_s)
+        # average torque/speed: the solve's quadrature error, folded in like the AFs' (2e-4
+        # aim). As the solve sees them: with AFs on a finer grid than the solve's, the solve
+        # grid's own trapezoid sum (0.17 % above 1 ms on seed 25 case16's wrist_1) loosened the
+        # limit that much, and the climb stopped 0.14 % over it in all four rounds.
+        teq_grid, weq_grid = load.averages(grid)
         with np.errstate(divide="ignore", invalid="ignore"):
             avg_scale = tuple(np.where(one > 0, (1 - 2e-4) * g / one, 1.0) for g, one in
                               ((teq_grid, np.asarray(v.avg_torque_Nm)),

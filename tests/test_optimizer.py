@@ -448,12 +448,16 @@ def _independent_averages(robot, motion, x):
             equivalent_speed(s.qd_rad_s, 1e-3))
 
 
-@pytest.mark.parametrize("which", ["avg_torque", "avg_speed"])
-def test_gearbox_average_limits_hold_at_1ms(planar, which):
+@pytest.mark.parametrize("which, dt_s, af_dt_s", [("avg_torque", DT, None),
+                                                  ("avg_speed", DT, None),
+                                                  ("avg_torque", 0.05, 1e-3)])
+def test_gearbox_average_limits_hold_at_1ms(planar, which, dt_s, af_dt_s):
     """A catalogue limit on the average torque (or output speed) of 85 % of what the free
     shortest equal-life motion uses binds, and holds at 1 ms (Drake torques, independent
     Eqs. 8-9). (The shoulder must average 17.5 rpm to get there in 1 s; the free shortest
-    motion averages 28.9 rpm, so 85 % of it is reachable.)"""
+    motion averages 28.9 rpm, so 85 % of it is reachable.) Also with the AFs on a 1 ms grid
+    from a 50 ms solve grid (auto m's): the correction rounds fold in what the solve sees, not
+    the solve grid's own trapezoid sum, which would loosen the limit by its error."""
     from altplan.tasks import zero_failure_hours
 
     study, robot, _, _ = planar
@@ -469,11 +473,11 @@ def test_gearbox_average_limits_hold_at_1ms(planar, which):
     else:
         lim = np.array([0.85 * weq[0], np.inf])
         limited = _with_gearbox_limits(robot, tau_avg_max_Nm=inf, speed_avg_max_rad_s=lim)
-    c = design(Problem(limited, T_n, Safeguards(np.ones(2)), DT), motion,
+    c = design(Problem(limited, T_n, Safeguards(np.ones(2)), dt_s, af_dt_s=af_dt_s), motion,
                ["shortest"]).cases["shortest"]
     assert c.converged_equal and c.feasible, (c.solve.message, c.verification.violations)
     got = _independent_averages(limited, motion, c.x)[0 if which == "avg_torque" else 1]
-    assert got[0] <= lim[0] * (1 + TOL), got[0] / lim[0]
+    assert got[0] <= lim[0] * (1 + 1e-4), got[0] / lim[0]  # the rounds aim 2e-4 under
     assert got[0] >= 0.99 * lim[0]  # binding
     assert _cv(T_n / np.asarray(c.verification.af)) <= TOL
 
