@@ -23,10 +23,10 @@ MIN_GAIN = 0.03  # a shortest level gaining less than 3 % at the next m ends the
 
 
 def climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
-          maxiter: int = MAXITER) -> Design | None:
+          maxiter: int = MAXITER) -> tuple[Design | None, str]:
     """``prev`` (every objective found) carried to ``fine`` unchanged, and ``shortest`` tried
     from its optimum there (only the extra freedom can change it); None if it gained
-    nothing.
+    nothing, with why (:func:`why_not`; "" when kept).
 
     A climb that stopped unconverged within :data:`FINISH_CV` of equal life and above ``prev``'s
     level is finished by one equalize solve from where it stopped, as
@@ -49,7 +49,7 @@ def climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
     chosen = dict(prev.chosen)
     sh = cases.get("shortest")
     if sh is None:
-        return None
+        return None, "no shortest mode to climb from"
     c = p.optimize(fine, [Shortest], x0=sh.x, verify_drake=False, af_initial=sh.af_initial,
                    maxiter=maxiter)
     name = f"the m = {coarse.m} shortest mode"
@@ -61,19 +61,35 @@ def climb(p: Problem, prev: Design, coarse: SplineMotion, fine: SplineMotion,
         routes["shortest"].append(Route.of(f"{name}, at m = {fine.m}{how}", c))
         attempts.append(c)
     if not _found(c) or _level(c) <= _level(sh) * (1 + 1e-6):
-        return None
+        return None, why_not(c, _level(sh))
     cases["shortest"] = drake_checked(p.robot, fine, _with_totals(c, attempts))
     chosen["shortest"] = f"{chosen.get('shortest', '')}; then from {name} at m = {fine.m}{how}"
     cases = {k: (v if k == "shortest" else drake_checked(p.robot, fine, v)) for k, v in
              cases.items()}
-    return Design(cases, routes, chosen)
+    return Design(cases, routes, chosen), ""
+
+
+def why_not(c, level: float) -> str:
+    """Why a climb's end state ``c`` is not kept over a mode at ``level``: the first limit it
+    is over at 1 ms, else how far from equal life it stopped, else that it is no higher. (It
+    had read "no higher common level" whatever the cause; seed 25's three climbs thrown away at
+    622dd20 were each over a limit, two of them equal at 1.8-3.6x the level.)"""
+    v = c.verification
+    if not c.feasible:
+        more = len(v.violations) - 1
+        return f"over a limit: {v.violations[0]}" + (f" (and {more} more)" if more > 0 else "")
+    if not c.converged_equal:
+        return (f"not equal life: accelerated test times {100 * c.t_accel_cv:.2g} % CV "
+                f"({c.solve.message})")
+    return f"no higher common level ({_level(c) / level:.3g}x)"
 
 
 def climb_past_cap(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMotion,
-                   maxiter: int = MAXITER) -> tuple[Design | None, float | None]:
+                   maxiter: int = MAXITER) -> tuple[Design | None, float | None, str]:
     """``d`` (every objective found at ``coarse``, its ranges searched there with their routes)
     climbed to ``fine`` by :func:`climb`: the design at ``fine`` if its level gains
-    :data:`MIN_GAIN` (else None), and the level the climb reached (None: none found). The
+    :data:`MIN_GAIN` (else None), the level the climb reached (None: none found) and why none
+    was (:func:`why_not`; "" if one was). The
     ranges are ``d``'s carried up (:func:`motion.verdict.carried`: the same curves, their
     searches counted as ``coarse.m``'s), widened by the modes, and the bound is searched again
     at ``fine``, each joint from its carried maximum (:func:`motion.verdict.from_extremes`), so
@@ -91,15 +107,15 @@ def climb_past_cap(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMoti
     at their speed limits): the climb converged at 2.53x, 1.94x and 4.6x the level, in 21 s,
     20 s and 17 s. The bound rises with m too: searched again it rose 1.78x and 2.16x (case03,
     case05), so their fractions are 23 % and 15 %."""
-    up = climb(p, d, coarse, fine, maxiter)
+    up, why = climb(p, d, coarse, fine, maxiter)
     if up is None:
-        return None, None
+        return None, None, why
     level = _level(up.cases["shortest"])
     if level < _level(d.cases["shortest"]) * (1 + MIN_GAIN):
-        return None, level
+        return None, level, ""
     r = carried(p, coarse, fine, d.ranges)
     for c in up.cases.values():
         if c.feasible:
             r.add(c.x, c.verification.af)
     from_extremes(p, fine, r, minima=False)
-    return replace(up, ranges=r, ranges_routes_wall_s=d.ranges_routes_wall_s), level
+    return replace(up, ranges=r, ranges_routes_wall_s=d.ranges_routes_wall_s), level, ""

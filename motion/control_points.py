@@ -176,10 +176,9 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
             if m > CLIMB_MAX_M:
                 capped = m  # climbed once more after the ranges (motion.climb.climb_past_cap)
                 break
-            d = climbing.climb(pm, best, best_motion, mo, cap)
+            d, why = climbing.climb(pm, best, best_motion, mo, cap)
             if d is None:
-                tried.append(Trial(m, {"shortest": "no higher common level"}, None,
-                                   time.perf_counter() - t_stage))
+                tried.append(Trial(m, {"shortest": why}, None, time.perf_counter() - t_stage))
                 break
         else:  # the quick route set: a stall is answered by more m, not more starts
             # A found shortest route from the equalize optimum is enough here when the ranges
@@ -257,11 +256,11 @@ def _past_cap(p: Problem, motion: SplineMotion, best: Design, coarse: SplineMoti
     motion kept."""
     fine = ladder_motion(p, motion, m)
     t0, ranges_s = time.perf_counter(), best.ranges.wall_s
-    up, level = climbing.climb_past_cap(_problem_at(p, m, sequence), best, coarse, fine,
-                                        _maxiter(m, sequence))
+    up, level, why = climbing.climb_past_cap(_problem_at(p, m, sequence), best, coarse, fine,
+                                             _maxiter(m, sequence))
     wall = time.perf_counter() - t0
     if up is None:  # a level is one the climb found above the mode's (motion.climb.climb)
-        why = ("no higher common level" if level is None else
+        why = (why if level is None else
                f"{100 * (level / _level(best.cases['shortest']) - 1):.1f} % higher, under the "
                f"{100 * climbing.MIN_GAIN:g} % a climb must gain")
         tried.append(Trial(m, {"shortest": why}, level, wall, climb_only=True))
