@@ -449,7 +449,8 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         if rate is not None:
             torque_ok &= bool(np.all(np.asarray(v.peak_torque_rate_Nm_s)
                                      <= np.asarray(rate) * (1 + 1e-5)))
-        # clearance: what the 20 ms grid missed at 1 ms is added to the solve's clearance
+        # clearance: what the 40 ms grid missed at 1 ms is added to the solve's clearance, and
+        # the next rounds sample where it was missed (_missed_at)
         clear_ok = v.min_clearance_m is None or v.min_clearance_m >= v.clearance_required_m
         deficit_m = 0.0 if clear_ok else v.clearance_required_m - v.min_clearance_m
         if not clear_ok and runs[-1].converged and deficit_m <= CLEARANCE_MISS_MAX_M:
