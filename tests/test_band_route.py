@@ -83,22 +83,21 @@ def test_the_band_route_follows_a_failed_route_and_no_other(planar_design):
     assert two.calls == [["Shortest"], ["Shortest"]] and len(tried) == 2
 
 
-@pytest.mark.slow  # a UR5 with collision geometry at m = 17: four solves
-def test_the_band_reaches_equal_life_where_shortest_broke_down():
+@pytest.mark.slow  # a UR5 with collision geometry at m = 17: three solves
+def test_the_band_and_shortest_reach_equal_life_from_the_relaxation():
+    """The vendor case the band route was built on: Shortest from the max-min relaxation broke
+    down ("More than 3*n iterations in LSQ subproblem" at CV 1.6 after 221 iterations), then,
+    since 88eada9, ended on its iteration limit at CV 0.01 % outside a limit (705 iterations).
+    Since 556f0ba (the 1 ms clearance misses sampled in the next round) it is found: 3.24e-7 / h
+    in 3 rounds, 728 iterations. The band from the same relaxation reaches equal life too
+    (2.71e-7; 3.25e-7 before): both routes are kept, the rule that picks the band is
+    this file's first tests', and this case no longer shows the band is needed."""
     study, p, motion = _case(str(ROOT / "tests" / "studies" / "ur5_band_route.yaml"), 4.5, 17)
     load = LoadModel(p.robot, motion, p.dt_s)
     relaxed = solve(MaxMin(load, p.T_n_h, p.safeguards), motion.initial_x(), maxiter=200)
     kw = dict(x0=relaxed.x, verify_drake=False)
-    # the failure the route is for (without it this test cannot pass): Shortest from the same
-    # relaxation, run to SLSQP's own test, reaches no equal-life motion within every limit. It
-    # used to break down ("More than 3*n iterations in LSQ subproblem" at CV 1.6 after 221
-    # iterations); since the clearance Jacobian is computed in one pass (88eada9: the same
-    # entries within 2e-16) SLSQP takes another path and ends on its iteration limit, outside
-    # a limit, at CV 0.01 % (705 iterations). Which of the two a route hits is SLSQP's path;
-    # tests/test_band_route.py's first test covers the rule that tells them apart.
     plain = replace(p, settle_iterations=0).optimize(motion, [Shortest], **kw)
-    assert not _found(plain)
+    # the case's shortest mode without either route: 1.29e-7 / h (9 % of its bound)
+    assert _found(plain) and _level(plain) > 2 * 1.29e-7, plain.verification.violations
     banded = p.optimize(motion, [Band, Shortest], **kw)
-    # the case's shortest mode without the band route: 1.29e-7 / h (9 % of its bound); through
-    # the band 3.25e-7 (23 %)
     assert _found(banded) and _level(banded) > 2 * 1.29e-7
