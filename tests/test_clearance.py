@@ -3,6 +3,7 @@ and the shipped vendor studies checked by an independent forward-kinematics pass
 
 import json
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -373,7 +374,6 @@ def test_a_clearance_miss_is_sampled_in_the_next_round(monkeypatch):
                        clearance_by_class=(("payload-floor", 0.001, "payload / floor", t),
                                            ("robot-self", 0.5, "a / b", 0.1)))
 
-    from dataclasses import replace
     monkeypatch.setattr(S, "solve", solve)
     monkeypatch.setattr(S, "verify", too_close)
     S.optimize(robot, motion, [Equalize], np.ones(robot.dof),
