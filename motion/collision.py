@@ -365,16 +365,17 @@ class ClearanceGrid:
 
     Only pairs within ``ACTIVE_MARGIN_M`` of the clearance somewhere on the motion a solve
     starts from are constraints of that solve (UR5 with its payload, t_f = 2 s: 7 of 30 pairs
-    from the uniform motion); the 1 ms verification checks every pair, and a pair it finds too
-    close is active in the re-solve that follows (:func:`motion.solver.optimize`), since that
-    starts from the motion that came too close.
+    from the uniform motion), and the pairs named in ``pairs`` wherever they are; the 1 ms
+    verification checks every pair, and a pair it finds too close is named in the re-solve
+    that follows (:func:`motion.solver.optimize`).
     """
 
     ACTIVE_MARGIN_M = 0.10
 
     def __init__(self, scene: Scene, motion, solve_dt_s: float, required_m: float,
-                 times_s=()):
+                 times_s=(), pairs=()):
         self.scene, self.motion, self.required_m = scene, motion, float(required_m)
+        self.named = np.isin(scene.names, list(pairs))  # constrained from wherever they start
         stride = max(1, round(CLEARANCE_DT_S / solve_dt_s))
         t = motion.time_grid(solve_dt_s)[::stride]
         if t[-1] < motion.t_f_s:
@@ -397,8 +398,8 @@ class ClearanceGrid:
             Q = self.motion.control_points(x) @ self.B_all.T
             if self.active is None:
                 D = self.scene.distances(Q)
-                self.active = np.flatnonzero(D.min(axis=1) < self.required_m
-                                             + self.ACTIVE_MARGIN_M)
+                self.active = np.flatnonzero((D.min(axis=1) < self.required_m
+                                              + self.ACTIVE_MARGIN_M) )
                 D = D[self.active]
             else:
                 D = self.scene.distances(Q, self.active)

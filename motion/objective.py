@@ -40,11 +40,15 @@ class Safeguards:
     speed_margin: np.ndarray | None = None
     # times [s] the solve's clearance grid samples besides its own (motion.solver.optimize)
     clearance_times_s: tuple[float, ...] = ()
+    # pairs (motion.collision names) the solve constrains wherever they start
+    clearance_pairs: tuple[str, ...] = ()
 
     def scaled(self, tau=1.0, rate=1.0, avg_torque=1.0, avg_speed=1.0,
-               clearance_extra_m: float = 0.0, clearance_times_s=()) -> "Safeguards":
+               clearance_extra_m: float = 0.0, clearance_times_s=(),
+               clearance_pairs=()) -> "Safeguards":
         """The same safeguards with each limit multiplied by a per-joint factor (and the
-        clearance raised by ``clearance_extra_m``, sampled at ``clearance_times_s`` too)."""
+        clearance raised by ``clearance_extra_m``, sampled at ``clearance_times_s`` too, and
+        ``clearance_pairs`` constrained wherever they start)."""
         def mul(v, f):
             return None if v is None else np.asarray(v, float) * f
         return Safeguards(np.asarray(self.torque_margin, float) * tau,
@@ -52,7 +56,8 @@ class Safeguards:
                           mul(self.avg_torque_max_Nm, avg_torque),
                           mul(self.avg_speed_max_rad_s, avg_speed),
                           self.clearance_extra_m + clearance_extra_m, self.speed_margin,
-                          tuple(self.clearance_times_s) + tuple(clearance_times_s))
+                          tuple(self.clearance_times_s) + tuple(clearance_times_s),
+                          tuple(self.clearance_pairs) + tuple(clearance_pairs))
 
 
 def _finite_or_none(v):
@@ -133,7 +138,8 @@ class _Base:
         scene = robot_scene(robot)
         self.clearance = None if scene is None else ClearanceGrid(
             scene, motion, load.dt_s, robot.geometry.workcell.clearance_m
-            + safeguards.clearance_extra_m, safeguards.clearance_times_s)
+            + safeguards.clearance_extra_m, safeguards.clearance_times_s,
+            safeguards.clearance_pairs)
 
     n_extra = 1  # the common level s = log a_i, after x
     equal_life = True  # a result must have equal accelerated test times

@@ -406,10 +406,13 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     af_ratio, tau_scale, rate_scale, avg_scale = ones, ones, ones, (ones, ones)
     base = Safeguards(margin, rate, robot.tau_avg_max_Nm, robot.speed_avg_max_rad_s,
                       safeguards.clearance_extra_m, safeguards.speed_margin)
-    clear_extra, clear_times = 0.0, ()
-    for rounds in range(1, max_rounds + 1):
+    clear_extra, clear_times, named = 0.0, (), ()
+    restarted, rounds = False, 0
+    while rounds < max_rounds + restarted:
+        rounds += 1
+        x_start = x
         guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra,
-                             clearance_times_s=clear_times)
+                             clearance_times_s=clear_times, clearance_pairs=named)
         runs.append(solve(final(load, T_n / af_ratio, guards), x, maxiter=maxiter,
                           settle=settle if rounds == 1 else min(settle, ROUND_SETTLE),
                           stall=stall, progress=progress))
@@ -457,11 +460,20 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
             clear_extra += deficit_m + 1e-4
         clear_times += _missed_at(v)
         equal = not final.equal_life or _cv(T_n / np.asarray(v.af)) <= CV_TARGET
-        # A solve that stopped inside an obstacle may have met a pair it did not constrain (only
-        # pairs near the clearance at its start are: collision.ClearanceGrid); one re-solve
-        # starts there, so that pair is constrained. Only one: UR5 + 4 kg at 2 s, m = 10, stopped
-        # with the payload 103 mm through the floor and three more re-solves (29 s of its 88 s)
-        # did not get it out; a Panda maximisation spent 40 s on them, all ending the same way.
+        # A solve that went deep into an obstacle met a pair it did not constrain (only pairs
+        # near the clearance at its start are: collision.ClearanceGrid). Once, the round starts
+        # again where it started, with those pairs constrained: re-solving from inside did not
+        # get out (robustness seed 27 case00, UR5 2.95 kg at 5.9 s, m = 31: equalize converged
+        # in 6.8 s with the payload 314 mm through the floor; the re-solve from there, 30 pairs
+        # constrained, ran 500 iterations, 197 s, and ended 312 mm through).
+        hit = _hit_pairs(v) if deficit_m > CLEARANCE_MISS_MAX_M else ()
+        if hit and not restarted and _clear_of(robot, motion, x_start, hit, check):
+            named, x, restarted = tuple(hit), x_start, True
+            continue
+        # Otherwise one re-solve starts inside (the pair is then constrained), only one: UR5 +
+        # 4 kg at 2 s, m = 10, stopped with the payload 103 mm through the floor and three more
+        # re-solves (29 s of its 88 s) did not get it out; a Panda maximisation spent 40 s on
+        # them, all ending the same way.
         if (not runs[-1].converged and (clear_ok or rounds >= 2)) or (
                 torque_ok and averages_ok and equal and clear_ok):
             break
@@ -481,6 +493,24 @@ def _missed_at(v: Verification) -> tuple[float, ...]:
     times = {v.clearance_t_s} | {t for _, d, _, t in v.clearance_by_class
                                  if d < v.clearance_required_m}
     return tuple(sorted(times))
+
+
+def _hit_pairs(v: Verification) -> tuple[str, ...]:
+    """The pairs of the 1 ms clearance minima below the clearance (overall and per class)."""
+    if v.min_clearance_m is None or v.min_clearance_m >= v.clearance_required_m:
+        return ()
+    return tuple(sorted({v.clearance_pair} | {pair for _, d, pair, _ in v.clearance_by_class
+                                              if d < v.clearance_required_m}))
+
+
+def _clear_of(robot: Robot, motion: SplineMotion, x, pairs, check: dict) -> bool:
+    """Whether motion ``x`` keeps ``pairs`` (names) within :data:`CLEARANCE_MISS_MAX_M` of the
+    clearance at ``check``'s step (what a round corrects), i.e. outside the obstacle."""
+    scene = robot_scene(robot)
+    s = motion.sample(x, motion.time_grid(check["dt_s"]))
+    need = robot.geometry.workcell.clearance_m
+    rows = [k for k, name in enumerate(scene.names) if name in pairs]
+    return bool(rows) and bool(scene.distances(s.q_rad, rows).min() >= need - CLEARANCE_MISS_MAX_M)
 
 
 def drake_checked(robot: Robot, motion: SplineMotion, case: CaseResult,

@@ -370,8 +370,8 @@ def test_a_clearance_miss_is_sampled_in_the_next_round(monkeypatch):
     def too_close(*a, **k):
         v = verify(*a, **k)
         t = 0.777 if len(seen) == 1 else 1.333
-        return replace(v, min_clearance_m=0.001, clearance_t_s=t,
-                       clearance_by_class=(("payload-floor", 0.001, "payload / floor", t),
+        return replace(v, min_clearance_m=0.015, clearance_t_s=t,  # a miss between samples
+                       clearance_by_class=(("payload-floor", 0.015, "payload / floor", t),
                                            ("robot-self", 0.5, "a / b", 0.1)))
 
     monkeypatch.setattr(S, "solve", solve)
@@ -381,3 +381,35 @@ def test_a_clearance_miss_is_sampled_in_the_next_round(monkeypatch):
     assert len(seen) == 3
     assert 0.777 not in seen[0] and 0.1 not in seen[1]
     assert 0.777 in seen[1] and {0.777, 1.333} <= set(seen[2])
+
+
+def test_a_deep_miss_restarts_the_round_with_its_pair_constrained(monkeypatch):
+    """A round that ended deep inside an obstacle (a pair its solve did not constrain) starts
+    again from where it started, with that pair a constraint however far it is there."""
+    import motion.solver as S
+    from motion.objective import Equalize
+    study, robot = _robot()
+    motion = _uniform(study)
+    x0 = motion.initial_x()
+    starts, named, verify = [], [], S.verify
+    far = robot_scene(robot).names.index("payload / floor")
+
+    def solve(objective, x, **kw):
+        starts.append(np.array(x, float))
+        objective.clearance.values(x)  # the grid picks its pairs at the solve's start
+        named.append(far in objective.clearance.active)
+        return S.SolveResult(x + 0.01 * len(starts), True, "stub", 0, 0, 0, 0.0)
+
+    def inside(robot_, motion_, x, **k):
+        v = verify(robot_, motion_, x, **k)
+        if len(starts) != 1 or np.array_equal(x, x0):
+            return v
+        return replace(v, min_clearance_m=-0.3, clearance_pair="payload / floor", clearance_t_s=1.0,
+                       clearance_by_class=(("payload-floor", -0.3, "payload / floor", 1.0),))
+
+    monkeypatch.setattr(S, "solve", solve)
+    monkeypatch.setattr(S, "verify", inside)
+    S.optimize(robot, motion, [Equalize], np.ones(robot.dof), S.Safeguards(np.ones(robot.dof)),
+               dt_s=0.01, max_rounds=1, verify_drake=False, af_initial=np.ones(robot.dof))
+    assert len(starts) == 2 and np.array_equal(starts[1], x0)  # again from its start
+    assert named == [False, True]
