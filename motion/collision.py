@@ -399,7 +399,7 @@ class ClearanceGrid:
             if self.active is None:
                 D = self.scene.distances(Q)
                 self.active = np.flatnonzero((D.min(axis=1) < self.required_m
-                                              + self.ACTIVE_MARGIN_M) )
+                                              + self.ACTIVE_MARGIN_M) | self.named)
                 D = D[self.active]
             else:
                 D = self.scene.distances(Q, self.active)
