@@ -407,10 +407,9 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     base = Safeguards(margin, rate, robot.tau_avg_max_Nm, robot.speed_avg_max_rad_s,
                       safeguards.clearance_extra_m, safeguards.speed_margin)
     clear_extra, clear_times, named = 0.0, (), ()
-    restarted, rounds = False, 0
+    restarted, rounds, x_first, deep = False, 0, x, ()
     while rounds < max_rounds + restarted:
         rounds += 1
-        x_start = x
         guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra,
                              clearance_times_s=clear_times, clearance_pairs=named)
         runs.append(solve(final(load, T_n / af_ratio, guards), x, maxiter=maxiter,
@@ -461,19 +460,25 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         clear_times += _missed_at(v)
         equal = not final.equal_life or _cv(T_n / np.asarray(v.af)) <= CV_TARGET
         # A solve that went deep into an obstacle met a pair it did not constrain (only pairs
-        # near the clearance at its start are: collision.ClearanceGrid). Once, the round starts
-        # again where it started, with those pairs constrained: re-solving from inside did not
-        # get out (robustness seed 27 case00, UR5 2.95 kg at 5.9 s, m = 31: equalize converged
-        # in 6.8 s with the payload 314 mm through the floor; the re-solve from there, 30 pairs
-        # constrained, ran 500 iterations, 197 s, and ended 312 mm through).
+        # near the clearance at its start are: collision.ClearanceGrid). The next round starts
+        # inside, so those pairs are constrained there; if that round too ends deep inside, the
+        # rounds start once more from the first round's start, with every pair hit so far
+        # constrained wherever it is. Robustness seed 27 case00 (UR5 2.95 kg at 5.9 s), m = 31,
+        # equalize from the uniform motion: converged in 6.8 s with the payload 314 mm through
+        # the floor, the re-solve from there (30 pairs constrained) ran 500 iterations, 197 s,
+        # to 312 mm; from the start with the floor constrained it ended in 17 s. (Restarting
+        # at the first deep miss instead changed routes that the re-solve from inside had
+        # brought out: seed 27 case20, UR5, shortest level -11 %, ranges' wall 20 -> 119 s.)
         hit = _hit_pairs(v) if deficit_m > CLEARANCE_MISS_MAX_M else ()
-        if hit and not restarted and _clear_of(robot, motion, x_start, hit, check):
-            named, x, restarted = tuple(hit), x_start, True
+        if hit and deep and not restarted and _clear_of(robot, motion, x_first, deep + hit,
+                                                        check):
+            named, x, restarted = tuple(sorted(set(deep + hit))), x_first, True
             continue
-        # Otherwise one re-solve starts inside (the pair is then constrained), only one: UR5 +
-        # 4 kg at 2 s, m = 10, stopped with the payload 103 mm through the floor and three more
-        # re-solves (29 s of its 88 s) did not get it out; a Panda maximisation spent 40 s on
-        # them, all ending the same way.
+        deep += hit
+        # Otherwise one re-solve starts inside, only one: UR5 + 4 kg at 2 s, m = 10, stopped
+        # with the payload 103 mm through the floor and three more re-solves (29 s of its
+        # 88 s) did not get it out; a Panda maximisation spent 40 s on them, all ending the
+        # same way.
         if (not runs[-1].converged and (clear_ok or rounds >= 2)) or (
                 torque_ok and averages_ok and equal and clear_ok):
             break

@@ -383,9 +383,10 @@ def test_a_clearance_miss_is_sampled_in_the_next_round(monkeypatch):
     assert 0.777 in seen[1] and {0.777, 1.333} <= set(seen[2])
 
 
-def test_a_deep_miss_restarts_the_round_with_its_pair_constrained(monkeypatch):
-    """A round that ended deep inside an obstacle (a pair its solve did not constrain) starts
-    again from where it started, with that pair a constraint however far it is there."""
+def test_a_second_deep_miss_restarts_the_rounds_with_its_pair_constrained(monkeypatch):
+    """When a round ended deep inside an obstacle (a pair its solve did not constrain) and the
+    re-solve from there did too, the rounds start again from the first one's start, with that
+    pair a constraint however far it is there."""
     import motion.solver as S
     from motion.objective import Equalize
     study, robot = _robot()
@@ -402,7 +403,7 @@ def test_a_deep_miss_restarts_the_round_with_its_pair_constrained(monkeypatch):
 
     def inside(robot_, motion_, x, **k):
         v = verify(robot_, motion_, x, **k)
-        if len(starts) != 1 or np.array_equal(x, x0):
+        if len(starts) > 2 or np.array_equal(x, x0):
             return v
         return replace(v, min_clearance_m=-0.3, clearance_pair="payload / floor", clearance_t_s=1.0,
                        clearance_by_class=(("payload-floor", -0.3, "payload / floor", 1.0),))
@@ -410,6 +411,7 @@ def test_a_deep_miss_restarts_the_round_with_its_pair_constrained(monkeypatch):
     monkeypatch.setattr(S, "solve", solve)
     monkeypatch.setattr(S, "verify", inside)
     S.optimize(robot, motion, [Equalize], np.ones(robot.dof), S.Safeguards(np.ones(robot.dof)),
-               dt_s=0.01, max_rounds=1, verify_drake=False, af_initial=np.ones(robot.dof))
-    assert len(starts) == 2 and np.array_equal(starts[1], x0)  # again from its start
-    assert named == [False, True]
+               dt_s=0.01, max_rounds=2, verify_drake=False, af_initial=np.ones(robot.dof))
+    assert len(starts) == 3 and np.array_equal(starts[2], x0)  # again from the first start
+    assert not np.array_equal(starts[1], x0)  # the first deep miss re-solves from inside
+    assert named == [False, False, True]
