@@ -366,9 +366,10 @@ class ClearanceGrid:
     Only pairs within ``ACTIVE_MARGIN_M`` of the clearance somewhere on the motion a solve
     starts from are constraints of that solve (UR5 with its payload, t_f = 2 s: 7 of 30 pairs
     from the uniform motion), and the pairs named in ``pairs`` wherever they are; the 1 ms
-    verification checks every pair, and a pair it finds too close is named in the re-solve
-    that follows (:func:`motion.solver.optimize`).
-    """
+    verification checks every pair, and a pair it finds too close is a constraint of the round
+    that follows, which starts from the motion that came too close; if that round ends deep
+    inside too, the rounds start again from their first start with the pairs hit named
+    (:func:`motion.solver.optimize`)."""
 
     ACTIVE_MARGIN_M = 0.10
 

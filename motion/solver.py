@@ -466,9 +466,10 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         # constrained wherever it is. Robustness seed 27 case00 (UR5 2.95 kg at 5.9 s), m = 31,
         # equalize from the uniform motion: converged in 6.8 s with the payload 314 mm through
         # the floor, the re-solve from there (30 pairs constrained) ran 500 iterations, 197 s,
-        # to 312 mm; from the start with the floor constrained it ended in 17 s. (Restarting
+        # to 312 mm; from the start with the floor constrained it ended in 17 s, and the case,
+        # not found before, was found at m = 59 (13 found cases of seed 27 unchanged). Restarting
         # at the first deep miss instead changed routes that the re-solve from inside had
-        # brought out: seed 27 case20, UR5, shortest level -11 %, ranges' wall 20 -> 119 s.)
+        # brought out: seed 27 case20, UR5, shortest level -10.9 %, ranges' wall 20 -> 88 s.
         hit = _hit_pairs(v) if deficit_m > CLEARANCE_MISS_MAX_M else ()
         if hit and deep and not restarted and _clear_of(robot, motion, x_first, deep + hit,
                                                         check):
