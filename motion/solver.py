@@ -407,7 +407,7 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     base = Safeguards(margin, rate, robot.tau_avg_max_Nm, robot.speed_avg_max_rad_s,
                       safeguards.clearance_extra_m, safeguards.speed_margin)
     clear_extra, clear_times, named = 0.0, (), ()
-    restarted, rounds, x_first, deep = False, 0, x, ()
+    restarted, rounds, x_first, deep = False, 0, x, set()  # deep: pairs hit deep inside
     while rounds < max_rounds + restarted:
         rounds += 1
         guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra,
@@ -471,11 +471,11 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         # at the first deep miss instead changed routes that the re-solve from inside had
         # brought out: seed 27 case20, UR5, shortest level -10.9 %, ranges' wall 20 -> 88 s.
         hit = _hit_pairs(v) if deficit_m > CLEARANCE_MISS_MAX_M else ()
-        if hit and deep and not restarted and _clear_of(robot, motion, x_first, deep + hit,
+        if hit and deep and not restarted and _clear_of(robot, motion, x_first, deep | set(hit),
                                                         check):
-            named, x, restarted = tuple(sorted(set(deep + hit))), x_first, True
+            named, x, restarted = tuple(sorted(deep | set(hit))), x_first, True
             continue
-        deep += hit
+        deep |= set(hit)
         # Otherwise one re-solve starts inside, only one: UR5 + 4 kg at 2 s, m = 10, stopped
         # with the payload 103 mm through the floor and three more re-solves (29 s of its
         # 88 s) did not get it out; a Panda maximisation spent 40 s on them, all ending the
@@ -494,19 +494,21 @@ def _missed_at(v: Verification) -> tuple[float, ...]:
     payload at t = 4.414 s with the grid's nearest sample 14 ms away at 24.9 mm (the distance's
     curvature there ~64 m/s^2), and three rounds raising every pair's clearance by the miss
     (3.3, then 4.1 mm) left it 0.6 mm short each time: the climb was thrown away."""
+    return tuple(sorted({t for _, t in _too_close(v)}))
+
+
+def _too_close(v: Verification) -> set:
+    """(pair, time) of each 1 ms clearance minimum below the clearance, overall and per pair
+    class (none if the clearance holds)."""
     if v.min_clearance_m is None or v.min_clearance_m >= v.clearance_required_m:
-        return ()
-    times = {v.clearance_t_s} | {t for _, d, _, t in v.clearance_by_class
-                                 if d < v.clearance_required_m}
-    return tuple(sorted(times))
+        return set()
+    return {(v.clearance_pair, v.clearance_t_s)} | {
+        (pair, t) for _, d, pair, t in v.clearance_by_class if d < v.clearance_required_m}
 
 
 def _hit_pairs(v: Verification) -> tuple[str, ...]:
     """The pairs of the 1 ms clearance minima below the clearance (overall and per class)."""
-    if v.min_clearance_m is None or v.min_clearance_m >= v.clearance_required_m:
-        return ()
-    return tuple(sorted({v.clearance_pair} | {pair for _, d, pair, _ in v.clearance_by_class
-                                              if d < v.clearance_required_m}))
+    return tuple(sorted({pair for pair, _ in _too_close(v)}))
 
 
 def _clear_of(robot: Robot, motion: SplineMotion, x, pairs, check: dict) -> bool:
