@@ -8,8 +8,9 @@ The CLI and the report only print what this module decides (docs/results.md).
 * ``"impossible"``: the reachable ranges found for ``a_i = AF_i / T_n,i`` do not overlap: no joint
   got below a level that another could not reach, from several starts per joint; or they
   overlap one by one but not together: the narrowest band of all joints' levels found (auto m,
-  :func:`motion.ranges.closest`) stayed :data:`motion.ranges.APART` or more apart. (Both are
-  local optima: a motion the search missed could make a case possible.)
+  :func:`motion.ranges.closest`) stayed :data:`motion.ranges.APART` or more apart, converged at
+  the finest m tried (with the joint behind refined, :mod:`motion.refine`). (Both are local
+  optima: a motion the search missed could make a case possible.)
 * ``"not found"``: they overlap (or were not computed, or a joint found no feasible motion at
   all), and the solver did not get there; also when the fast path and Drake disagree.
 """

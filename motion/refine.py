@@ -41,10 +41,17 @@ ROUNDS = 6
 
 def behind(d: Design, T_n_h) -> int | None:
     """The joint lowest in the closest motion found together, if the design is one to refine:
-    some objective not found, the ranges overlapping and not shown apart, a closest motion."""
+    some objective not found, the ranges overlapping, a closest motion.
+
+    A band converged :data:`motion.ranges.APART` or more apart at the coarse m does not stop
+    it: that is a local optimum over the coarse curves, not a proof. Robustness seed 29 case03
+    (UR10, 3.19 kg 5.0 cm off the flange axis, 5.2 s) came out impossible on this machine
+    (AMD EPYC), its band from 2 starts converged 3.48x apart at m = 31 with wrist_3 behind, and
+    found with both objectives by the same commit on the previous one; the case is decided
+    apart only by a band converged so with the finer joint (:func:`_carry_design`)."""
     r = d.ranges
     if (r is None or r.closest_x is None or all(_found(c) for c in d.cases.values())
-            or not r.overlap(T_n_h)[0] or r.apart()):
+            or not r.overlap(T_n_h)[0]):
         return None
     return int(np.argmin(np.asarray(r.closest_af) / np.asarray(T_n_h, float)))
 
@@ -124,4 +131,7 @@ def _carry_design(*, coarse: SplineMotion, fine: SplineMotion, d: Design) -> Non
     r.lo_x = [None if x is None else fine.carry(coarse, x) for x in r.lo_x]
     r.hi_x = [None if x is None else fine.carry(coarse, x) for x in r.hi_x]
     r.closest_x = None if r.closest_x is None else fine.carry(coarse, r.closest_x)
+    # a band converged at the coarse m shows nothing about the finer curves (as
+    # motion.verdict.carried): only the band searched here can show the joints apart
+    r.closest_converged = False
     d.unfinished = None  # a coarse route's motion: finish_shortest ran at the coarse m

@@ -8,7 +8,7 @@ from conftest import stopped
 
 from motion.modes import _found
 from motion.ranges import closest, witnessed
-from motion.refine import behind, refine_behind
+from motion.refine import _carry_design, behind, refine_behind
 from motion.subspace import JointControlPoints
 
 
@@ -35,6 +35,19 @@ def test_only_a_design_not_found_with_overlapping_ranges_is_refined(planar_desig
     apart.ranges.lo[:] = 1e3 * apart.ranges.hi.max()  # ranges that do not overlap
     assert behind(apart, p.T_n_h) is None
     assert refine_behind(p, motion, copy.deepcopy(nf), fine_m=12) is None  # knots do not nest
+
+
+def test_a_band_apart_at_the_coarse_m_is_refined_and_only_the_fine_band_can_show_it_apart(
+        planar_design):
+    """A band converged 2x or more apart is a local optimum over the coarse curves: the joint
+    behind is still refined, and whether the joints are apart is then the fine band's to say
+    (robustness seed 29 case03: impossible at m = 31 on one machine, found on another)."""
+    p, motion, d = planar_design
+    nf = _not_found(p, motion, d)
+    nf.ranges.closest_converged, nf.ranges.closest_ratio = True, 5.0  # as if converged 5x apart
+    assert nf.ranges.apart() and behind(nf, p.T_n_h) is not None
+    _carry_design(coarse=motion, fine=motion.with_control_points(17), d=nf)
+    assert not nf.ranges.closest_converged and not nf.ranges.apart()
 
 
 def test_the_joint_behind_alone_moves_on_the_finer_knots(planar_design):
