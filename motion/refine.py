@@ -47,8 +47,10 @@ def behind(d: Design, T_n_h) -> int | None:
     it: that is a local optimum over the coarse curves, not a proof. Robustness seed 29 case03
     (UR10, 3.19 kg 5.0 cm off the flange axis, 5.2 s) came out impossible on this machine
     (AMD EPYC), its band from 2 starts converged 3.48x apart at m = 31 with wrist_3 behind, and
-    found with both objectives by the same commit on the previous one; the case is decided
-    apart only by a band converged so with the finer joint (:func:`_carry_design`)."""
+    found with both objectives by the same code (10c52f6) on the machine of the session before.
+    Refined, its band narrowed to 2.14x (unconverged), as seed 29 case11's from 5.19x to 3.49x:
+    the case is decided apart only by a band converged so with the finer joint
+    (:func:`_carry_design`)."""
     r = d.ranges
     if (r is None or r.closest_x is None or all(_found(c) for c in d.cases.values())
             or not r.overlap(T_n_h)[0]):
