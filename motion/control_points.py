@@ -58,7 +58,11 @@ LOW_M_MAXITER = 250
 # runs them to SLSQP's own test). Levels climb in steps as the active set changes: the paper
 # robot at 5 s from the uniform motion was flat within 0.1 % over iterations 165-210 and then
 # rose 2.6 % by iteration 300; 30 stopped it on that step, 60 at iteration 350 of 393 with the
-# level 0.013 % lower.
+# level 0.013 % lower. On another machine (AMD EPYC, 2026-12-24: the last bits of BLAS and SIMD
+# differ) the same solve ran 343 iterations to SLSQP's test, and 60 stopped it at iteration 245,
+# 2.6 % lower, on a longer plateau; 80 ran it to the end. Measured with 80 there on 8 found cases
+# of robustness seed 29 (m = 31, both objectives found either way): shortest test hours -17 % to
+# +22 % (median 1.00x), walls +21 % in all (363 -> 445 s): not adopted.
 SETTLE_ITERATIONS = 60
 # An auto-m case's solves (every objective) stop once their iterates stopped moving over this
 # many iterations (motion.solver.solve's ``stall``). Measured with 30 (robustness seed 17, four
