@@ -62,7 +62,7 @@ LOW_M_MAXITER = 250
 # differ) the same solve ran 343 iterations to SLSQP's test, and 60 stopped it at iteration 245,
 # 2.6 % lower, on a longer plateau; 80 ran it to the end. Measured with 80 there on 8 found cases
 # of robustness seed 29 (m = 31, both objectives found either way): shortest test hours -17 % to
-# +22 % (median 1.00x), walls +21 % in all (363 -> 445 s): not adopted.
+# +22 % (median 1.00x), walls +22 % in all (364 -> 445 s): not adopted.
 SETTLE_ITERATIONS = 60
 # An auto-m case's solves (every objective) stop once their iterates stopped moving over this
 # many iterations (motion.solver.solve's ``stall``). Measured with 30 (robustness seed 17, four
