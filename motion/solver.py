@@ -470,12 +470,12 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         # not found before, was found at m = 59 (13 found cases of seed 27 unchanged). Restarting
         # at the first deep miss instead changed routes that the re-solve from inside had
         # brought out: seed 27 case20, UR5, shortest level -10.9 %, ranges' wall 20 -> 88 s.
-        hit = _hit_pairs(v) if deficit_m > CLEARANCE_MISS_MAX_M else ()
-        if hit and deep and not restarted and _clear_of(robot, motion, x_first, deep | set(hit),
+        hit = _hit_pairs(v) if deficit_m > CLEARANCE_MISS_MAX_M else set()
+        if hit and deep and not restarted and _clear_of(robot, motion, x_first, deep | hit,
                                                         check):
-            named, x, restarted = tuple(sorted(deep | set(hit))), x_first, True
+            named, x, restarted = tuple(sorted(deep | hit)), x_first, True
             continue
-        deep |= set(hit)
+        deep |= hit
         # Otherwise one re-solve starts inside, only one: UR5 + 4 kg at 2 s, m = 10, stopped
         # with the payload 103 mm through the floor and three more re-solves (29 s of its
         # 88 s) did not get it out; a Panda maximisation spent 40 s on them, all ending the
@@ -506,9 +506,9 @@ def _too_close(v: Verification) -> set:
         (pair, t) for _, d, pair, t in v.clearance_by_class if d < v.clearance_required_m}
 
 
-def _hit_pairs(v: Verification) -> tuple[str, ...]:
+def _hit_pairs(v: Verification) -> set:
     """The pairs of the 1 ms clearance minima below the clearance (overall and per class)."""
-    return tuple(sorted({pair for pair, _ in _too_close(v)}))
+    return {pair for pair, _ in _too_close(v)}
 
 
 def _clear_of(robot: Robot, motion: SplineMotion, x, pairs, check: dict) -> bool:
