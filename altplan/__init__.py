@@ -13,4 +13,10 @@ import os
 # conftest); a value already set is kept.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+# numpy's SIMD loops and OpenBLAS's kernels at one level on every x86-64 machine, as the thread
+# count, before numpy loads: the same numbers anywhere (altplan/kernels.py says why)
+from . import kernels as _kernels  # noqa: E402
+
+_kernels.hold()
+
 __version__ = "0.1.0"

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import yaml
 
-from . import packages
+from . import kernels, packages
 
 
 @dataclass(frozen=True)
@@ -34,6 +34,9 @@ class Bundle:
     files: dict = field(hash=False)  # relative path -> bytes
     study: str  # the study's relative path
     digest: str  # sha256 over paths and contents
+    # the driver's numpy and OpenBLAS kernels (altplan.kernels.describe): a worker computing
+    # with others refuses the task (a Dask worker started without altplan's environment)
+    kernels: str = ""
 
 
 def input_files(study, study_path) -> dict[str, list[Path]]:
@@ -110,7 +113,8 @@ def bundle_of(study, study_path, study_bytes: bytes | None = None) -> Bundle:
     h = hashlib.sha256()
     for k in sorted(files):
         h.update(k.encode() + b"\0" + files[k])
-    return Bundle(files, str(Path(study_path).resolve().relative_to(root)), h.hexdigest())
+    return Bundle(files, str(Path(study_path).resolve().relative_to(root)), h.hexdigest(),
+                  kernels.describe())
 
 
 _MATERIALISED: dict[str, Path] = {}  # digest -> folder, per worker process
@@ -139,7 +143,9 @@ def _parent() -> str | None:
 
 
 def materialise(b: Bundle) -> Path:
-    """The study's path in a folder holding the bundle's files (written once per process)."""
+    """The study's path in a folder holding the bundle's files (written once per process), in a
+    process that computes with the run's kernels (:func:`altplan.kernels.check`)."""
+    kernels.check(b.kernels)
     root = _MATERIALISED.get(b.digest)
     if root is None or not root.is_dir():  # gone with a closed Dask worker's folder: again
         root = Path(tempfile.mkdtemp(prefix="altplan-bundle-", dir=_parent()))

@@ -42,25 +42,24 @@ def versions() -> dict:
 
     return {"python": platform.python_version(),
             **{name: v(name) for name in ("numpy", "scipy", "drake", "pin", "coal", "weasyprint")},
-            "cpu": cpu()}
+            "cpu": cpu(), "kernels": kernels()}
 
 
 def cpu() -> str:
-    """The machine and numpy's SIMD level (the highest dispatch target it found). The optimum a
-    non-convex solve reaches depends on rounding: on one AMD EPYC (X86_V3) the paper study's
-    2 s shortest mode came out at common AF 0.3719 (126 118 h), 0.3725 with OpenBLAS and numpy
-    held to older kernels, and another machine of the same kind had given 0.404 (116 042 h) on
-    the same commit with the same numpy, SciPy and Drake (Pinocchio's and Coal's versions were
-    not recorded then). Recorded so that a re-run elsewhere can be told apart."""
-    try:
-        from numpy._core import _multiarray_umath as um
-    except ImportError:  # numpy < 2
-        from numpy.core import _multiarray_umath as um
-    try:
-        found = [f for f in um.__cpu_dispatch__ if um.__cpu_features__.get(f)]
-    except AttributeError:
-        found = []
-    return f"{platform.machine()} {found[-1] if found else 'baseline'}"
+    """The machine and numpy's SIMD level. The optimum a non-convex solve reaches depends on
+    rounding, and numpy picks its loops by the CPU: :mod:`altplan.kernels` holds them (and
+    OpenBLAS's kernels) to one level where it can, and :func:`kernels` says whether it did.
+    Recorded so that a re-run elsewhere can be told apart."""
+    from . import kernels as k
+
+    return f"{platform.machine()} {k.level()}"
+
+
+def kernels() -> str:
+    """:func:`altplan.kernels.describe`: whether the numbers are those of any held machine."""
+    from . import kernels as k
+
+    return k.describe()
 
 
 def _payload(robot) -> dict | None:

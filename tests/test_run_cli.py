@@ -27,6 +27,7 @@ import pytest
 import yaml
 
 import altplan.report
+from altplan import document
 from altplan.cli import main
 from altplan.study import sha256
 from reliability.acceleration import acceleration_factor
@@ -231,6 +232,8 @@ def test_provenance_versions_of_numpy_scipy(both):
     # the fast path's and the clearance's libraries, and the SIMD level rounding depends on
     assert v["pin"] == version("pin") and v["coal"] == version("coal")
     assert v["cpu"].startswith(platform.machine() + " ") and len(v["cpu"].split()) == 2
+    # and whether numpy's loops and OpenBLAS's kernels are the held ones (altplan/kernels.py)
+    assert v["kernels"] == document.kernels() and v["kernels"].split()[1] == v["cpu"].split()[1] + ","
 
 
 def test_cycles_never_stop_short(both):
