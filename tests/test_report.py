@@ -287,6 +287,9 @@ def test_signoff_and_provenance(rendered):
     for v in (p["git_commit"], p["study_sha256"], p["robot_sha256"], p["versions"]["drake"],
               p["run_date"]):
         assert v in prov
+    # the machine and its kernels as such, not as versions of a package
+    assert f"Numerical kernels{p['versions']['kernels']}" in prov  # cells join unspaced
+    assert "kernels version" not in prov and "cpu version" not in prov
     assert "Sign-off" in text
 
 

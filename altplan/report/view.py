@@ -314,8 +314,10 @@ def _provenance_view(res: dict) -> list[tuple[str, str]]:
     rows.append(("Resumed", "no: every solve ran in this run" if not reused else
                  f"yes: {reused} solves of a stopped run re-used (altplan run --resume)"))
     nice = {"python": "Python", "drake": "Drake", "scipy": "SciPy", "numpy": "NumPy"}
+    # not versions: the machine, and whether its numbers are any x86-64-v3 machine's (held)
+    plain = {"cpu": "Machine and NumPy SIMD level", "kernels": "Numerical kernels"}
     for k, val in (p.get("versions") or {}).items():
-        rows.append((f"{nice.get(str(k), str(k))} version", str(val)))
+        rows.append((plain.get(str(k)) or f"{nice.get(str(k), str(k))} version", str(val)))
     rows += [
         ("Run date (UTC)", str(p.get("run_date") or DASH)),
         ("Run wall time (load to results.json, as the CLI prints it)",
