@@ -83,9 +83,9 @@ def level() -> str:
 def describe() -> str:
     """numpy's SIMD level and OpenBLAS's kernels in this process, and whether they are the held
     ones (then the numbers are those of any other machine so held)."""
-    core = os.environ.get("OPENBLAS_CORETYPE", "chosen by the CPU")
-    held = level() == NUMPY_LEVEL and core == OPENBLAS_CORE
-    return f"numpy {level()}, OpenBLAS {core}" + (" (held)" if held else " (not held)")
+    simd, core = level(), os.environ.get("OPENBLAS_CORETYPE", "chosen by the CPU")
+    held = simd == NUMPY_LEVEL and core == OPENBLAS_CORE
+    return f"numpy {simd}, OpenBLAS {core}" + (" (held)" if held else " (not held)")
 
 
 def check(run: str) -> None:

@@ -24,7 +24,7 @@ from . import __version__
 from . import search, strokes
 from .bundle import bundle_of
 from .console import finish
-from .document import git_commit
+from .document import git_commit, kernels
 from .driver import Options, design_study
 from .errors import AfterSolvesError
 from .execute import Stopped, stop_signals, workers
@@ -102,7 +102,8 @@ def resume_command(argv: list[str] | None = None) -> str:
 
 
 def _manifest(study: Study, study_path: str, objectives, times, ranges) -> dict:
-    """What a run is, for --resume: every input file by hash, the options, the code."""
+    """What a run is, for --resume: every input file by hash, the options, the code and the
+    numerical kernels it computes with."""
     o = study.origin
     files = {"study file": study_path, "robot file": o.robot_path, "URDF": o.urdf_path,
              "SRDF": o.srdf_path}
@@ -112,7 +113,9 @@ def _manifest(study: Study, study_path: str, objectives, times, ranges) -> dict:
                     m.cycle_times_s.model_dump() if m.searched else m.cycle_times_s),
                 "control points": m.control_points_list(), "starts": m.starts,
                 "ranges": bool(ranges),
-                "altplan version": __version__, "git commit": git_commit()})
+                "altplan version": __version__, "git commit": git_commit(),
+                # the solves kept were computed with these (altplan/kernels.py)
+                "kernels": kernels()})
     return out
 
 

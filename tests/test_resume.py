@@ -3,6 +3,7 @@ keeps the finished solves; --resume refuses changed options and completes with t
 an uninterrupted run (with another worker count, too)."""
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -10,6 +11,8 @@ import time
 from pathlib import Path
 
 import pytest
+
+from altplan import kernels
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = ROOT / "studies" / "yoo2020.yaml"
@@ -75,6 +78,14 @@ def test_sigterm_stops_every_worker_and_resume_completes(tmp_path):
                               "--no-pdf", "--resume"], cwd=ROOT, capture_output=True, text=True)
     assert changed.returncode == 2 and "cycle times changed" in changed.stderr, changed.stderr
     assert not out.exists() and partial.exists()
+    if kernels.V3_FLAGS <= kernels.cpu_flags():  # numpy below X86_V3: other numbers
+        env = {k: v for k, v in os.environ.items() if k not in kernels.CHOICES}
+        other = subprocess.run([sys.executable, "-m", "altplan.cli", "run", str(STUDY), "-o",
+                                str(out), *ARGS, "--jobs", "1", "--resume"], cwd=ROOT,
+                               capture_output=True, text=True,
+                               env=dict(env, NPY_DISABLE_CPU_FEATURES="X86_V3"))
+        assert other.returncode == 2 and "kernels changed" in other.stderr, other.stderr
+        assert not out.exists() and partial.exists()
 
     resumed = subprocess.run([sys.executable, "-m", "altplan.cli", "run", str(STUDY), "-o",
                               str(out), *ARGS, "--jobs", "1", "--resume"], cwd=ROOT,
