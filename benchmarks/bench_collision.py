@@ -12,6 +12,10 @@ Jacobians; Drake: the same from its witness points), and the ratio.
 
 from __future__ import annotations
 
+import importlib
+
+importlib.import_module("_first")  # first, before numpy: altplan's process settings
+
 import argparse
 import re
 import sys

@@ -27,6 +27,10 @@ wall budget (``--budget-s``, shared by its correction rounds). One JSON line per
 
 from __future__ import annotations
 
+import importlib
+
+importlib.import_module("_first")  # first, before numpy: altplan's process settings
+
 import argparse
 import json
 import logging

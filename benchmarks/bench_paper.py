@@ -12,6 +12,10 @@ differences over all variables) to the same solve with the exact forward-mode gr
 
 from __future__ import annotations
 
+import importlib
+
+importlib.import_module("_first")  # first, before numpy: altplan's process settings
+
 import argparse
 import os
 import sys

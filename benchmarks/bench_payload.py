@@ -13,6 +13,10 @@ rank correlation (Spearman) -- whether designing the screening's best is the rig
 
 from __future__ import annotations
 
+import importlib
+
+importlib.import_module("_first")  # first, before numpy: altplan's process settings
+
 import argparse
 import json
 import subprocess

@@ -22,6 +22,10 @@ there. ``--out`` appends the summary to a Markdown file with the commit, date an
 
 from __future__ import annotations
 
+import importlib
+
+importlib.import_module("_first")  # first, before numpy: altplan's process settings
+
 import argparse
 import json
 import subprocess

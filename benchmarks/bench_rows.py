@@ -13,6 +13,10 @@ only part through rounding.
 
 from __future__ import annotations
 
+import importlib
+
+importlib.import_module("_first")  # first, before numpy: altplan's process settings
+
 import argparse
 import contextlib
 import sys

@@ -13,6 +13,10 @@ from the same start, without altplan's 1 ms correction rounds; each result is th
 
 from __future__ import annotations
 
+import importlib
+
+importlib.import_module("_first")  # first, before numpy: altplan's process settings
+
 import argparse
 import logging
 import sys

@@ -22,6 +22,10 @@ not a dependency of the tool.
 
 from __future__ import annotations
 
+import importlib
+
+importlib.import_module("_first")  # first, before numpy: altplan's process settings
+
 import time
 
 import numpy as np

@@ -6,6 +6,10 @@
 
 from __future__ import annotations
 
+import importlib
+
+importlib.import_module("_first")  # first, before numpy: altplan's process settings
+
 import contextlib
 import time
 

@@ -19,6 +19,10 @@ than its ``ftol`` (as SLSQP does) with the rows violated by less than ``FEAS_TOL
 
 from __future__ import annotations
 
+import importlib
+
+importlib.import_module("_first")  # first, before numpy: altplan's process settings
+
 import time
 
 import numpy as np
