@@ -8,9 +8,12 @@ import socket
 import subprocess
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
+
+from altplan import kernels
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -22,13 +25,15 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture
-def cluster(tmp_path):
+@contextmanager
+def _cluster(tmp_path, env_extra=None, drop=()):
+    """A scheduler and two workers; ``env_extra`` / ``drop``: the workers' environment changed."""
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
     scratch = tmp_path / "workers-tmp"  # the workers' temp: what they leave is seen below
     scratch.mkdir()
     env = {**os.environ, "PYTHONWARNINGS": "ignore", "TMPDIR": str(scratch)}
+    worker_env = {k: v for k, v in env.items() if k not in drop} | (env_extra or {})
     logs = open(tmp_path / "dask.log", "w")
     procs = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port",
                                str(port), "--no-dashboard"], stdout=logs, stderr=logs, env=env)]
@@ -38,7 +43,7 @@ def cluster(tmp_path):
     for _ in range(2):
         procs.append(subprocess.Popen([str(BIN / "dask"), "worker", address, "--nworkers", "1",
                                        "--nthreads", "1", "--no-dashboard"], cwd=elsewhere,
-                                      stdout=logs, stderr=logs, env=env))
+                                      stdout=logs, stderr=logs, env=worker_env))
     from distributed import Client
     with Client(address, timeout=30) as c:
         c.wait_for_workers(2, timeout=60)
@@ -56,6 +61,12 @@ def cluster(tmp_path):
         assert all(p.poll() is not None for p in procs)
         # a worker its nanny ends runs no finaliser: its bundle copies must go with its folder
         assert not list(scratch.rglob("altplan-bundle-*")), sorted(scratch.rglob("*"))
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    with _cluster(tmp_path) as address:
+        yield address
 
 
 def _run(study, out, *extra):
@@ -76,6 +87,22 @@ def test_a_dask_cluster_gives_the_local_numbers(study, times, cluster, tmp_path)
             assert a[key] == b[key], key
     for f in sorted((tmp_path / "local" / "trajectories").iterdir()):
         assert f.read_bytes() == (tmp_path / "dask" / "trajectories" / f.name).read_bytes()
+
+
+@pytest.mark.slow  # a real scheduler and two workers
+@pytest.mark.skipif(not kernels.V3_FLAGS <= kernels.cpu_flags(), reason="nothing held here")
+def test_workers_computing_with_other_kernels_refuse_the_run_in_one_line(tmp_path):
+    """Workers started without the held kernels (here: numpy below X86_V3) would give other
+    numbers: the run stops at their first task, names the variables to set, writes nothing."""
+    with _cluster(tmp_path, {"NPY_DISABLE_CPU_FEATURES": "X86_V3"}, kernels.CHOICES) as address:
+        r = subprocess.run([sys.executable, "-m", "altplan.cli", "run",
+                            str(ROOT / "studies" / "yoo2020.yaml"), "-o", str(tmp_path / "o"),
+                            "--objective", "equalize", "--cycle-times", "2", "--no-pdf",
+                            "--scheduler", address], cwd=ROOT, capture_output=True, text=True,
+                           timeout=300)
+    assert r.returncode != 0 and r.stderr.count("\n") == 1, r.stderr
+    assert "NPY_ENABLE_CPU_FEATURES=X86_V3" in r.stderr and "nothing was written" in r.stderr
+    assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.slow  # waits out the client's 10 s connect timeout: 12 s of the fast suite's 3 min
