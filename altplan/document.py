@@ -15,6 +15,7 @@ import numpy as np
 from motion.collision import robot_scene
 
 from . import __version__
+from . import kernels as _kernels
 from . import plan
 from . import results as res
 from . import search
@@ -50,16 +51,11 @@ def cpu() -> str:
     rounding, and numpy picks its loops by the CPU: :mod:`altplan.kernels` holds them (and
     OpenBLAS's kernels) to one level where it can, and :func:`kernels` says whether it did.
     Recorded so that a re-run elsewhere can be told apart."""
-    from . import kernels as k
-
-    return f"{platform.machine()} {k.level()}"
+    return f"{platform.machine()} {_kernels.level()}"
 
 
-def kernels() -> str:
-    """:func:`altplan.kernels.describe`: whether the numbers are those of any held machine."""
-    from . import kernels as k
-
-    return k.describe()
+# whether the numbers are those of any held machine (altplan.kernels.describe)
+kernels = _kernels.describe
 
 
 def _payload(robot) -> dict | None:

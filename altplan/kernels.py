@@ -31,7 +31,8 @@ OPENBLAS_CORE = "Haswell"
 # "abm" there on both Intel and AMD
 V3_FLAGS = frozenset({"avx", "avx2", "bmi1", "bmi2", "f16c", "fma", "abm", "movbe", "popcnt",
                       "sse4_1", "sse4_2", "ssse3", "cx16", "lahf_lm"})
-CHOICES = ("NPY_ENABLE_CPU_FEATURES", "NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE")
+NUMPY_CHOICES = ("NPY_ENABLE_CPU_FEATURES", "NPY_DISABLE_CPU_FEATURES")
+CHOICES = NUMPY_CHOICES + ("OPENBLAS_CORETYPE",)
 
 
 def cpu_flags(path: str = "/proc/cpuinfo") -> frozenset:
@@ -58,7 +59,7 @@ def hold(environ=os.environ, flags: frozenset | None = None,
     if not V3_FLAGS <= (cpu_flags() if flags is None else flags):
         return []
     out = []
-    if not any(k in environ for k in CHOICES[:2]):
+    if not any(k in environ for k in NUMPY_CHOICES):
         environ["NPY_ENABLE_CPU_FEATURES"] = NUMPY_LEVEL
         out.append("NPY_ENABLE_CPU_FEATURES")
     if "OPENBLAS_CORETYPE" not in environ:
