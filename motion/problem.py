@@ -46,9 +46,6 @@ class Problem:
     # fraction of a knot span (SplineMotion.knot_grid_dt); False: the study's step as it is,
     # the paper's
     knot_grid: bool = False
-    # each correction round of a solve starts from the quasi-Newton matrix of the round before
-    # (motion.solver.optimize's ``warm_rounds``); False: from the identity, the paper study's
-    warm_rounds: bool = False
 
     def __post_init__(self):
         T = np.asarray(self.T_n_h, dtype=float) * np.ones(self.robot.dof)
@@ -63,7 +60,6 @@ class Problem:
         kw.setdefault("stall", self.stall_iterations)
         kw.setdefault("progress", self.progress_iterations)
         kw.setdefault("af_dt_s", self.af_dt_s)
-        kw.setdefault("warm_rounds", self.warm_rounds)
         return optimize(self.robot, motion, stages, self.T_n_h, self.safeguards, **kw)
 
     def grid(self, motion: SplineMotion, dt_s: float | None = None) -> float:

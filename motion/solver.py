@@ -18,7 +18,6 @@ from scipy.optimize import minimize
 
 from reliability.acceleration import acceleration_factor, trapezoid_weights
 
-from . import slsqp
 from .collision import check as clearance_check
 from .collision import robot_scene
 from .drake_model import DrakeInverseDynamics
@@ -42,8 +41,6 @@ class SolveResult:
     wall_s: float
     history_objective: list[float] = field(default_factory=list)
     history_af: list[list[float]] = field(default_factory=list)
-    # SLSQP's quasi-Newton matrix where it ended (motion.slsqp.Hessian), when asked for
-    hessian: object = None
 
 
 class _Done(Exception):
@@ -147,8 +144,7 @@ def _within(cons, z) -> bool:
 
 
 def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
-          settle: int = 0, stall: int = 0, progress: int = 0, warm=None,
-          keep_hessian: bool = False) -> SolveResult:
+          settle: int = 0, stall: int = 0, progress: int = 0) -> SolveResult:
     """Minimize ``objective`` from ``x0`` with SLSQP; never raises on non-convergence.
 
     An objective may end a solve early at an accepted iterate (``objective.done(z)``, e.g. a
@@ -159,9 +155,7 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
     within :data:`STALL_STEP` of the current one over ``stall`` iterations, and which is not
     within every constraint, ends there, unconverged (its message says so). With ``progress``
     > 0 an objective that ``watches_spread`` ends, unconverged, once its joints came no closer
-    over ``progress`` iterations (:class:`ProgressWatch`). With ``keep_hessian`` (or a ``warm``
-    matrix to start from, :class:`motion.slsqp.Hessian`) SLSQP runs in :mod:`motion.slsqp`, the
-    same steps from a cold start, and the result carries its matrix where it ended.
+    over ``progress`` iterations (:class:`ProgressWatch`).
     """
     load = objective.load
     z0 = objective.initial(x0)
@@ -196,28 +190,20 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
     with warnings.catch_warnings():
         # SLSQP clips its own line-search points to the bounds and says so; nothing to act on
         warnings.filterwarnings("ignore", "Values in x were outside bounds", RuntimeWarning)
-        state = {}
         try:
-            if warm is not None or keep_hessian:
-                res = slsqp.minimize(objective.fun, objective.jac, z0, bounds=objective.bounds(),
-                                     constraints=cons, maxiter=maxiter,
-                                     ftol=ftol or objective.ftol, callback=callback,
-                                     warm=warm, state=state)
-            else:
-                res = minimize(objective.fun, z0, jac=objective.jac, method="SLSQP",
-                               bounds=objective.bounds(), constraints=cons,
-                               callback=callback,
-                               options={"maxiter": maxiter, "ftol": ftol or objective.ftol})
+            res = minimize(objective.fun, z0, jac=objective.jac, method="SLSQP",
+                           bounds=objective.bounds(), constraints=cons,
+                           callback=callback,
+                           options={"maxiter": maxiter, "ftol": ftol or objective.ftol})
         except (_Done, _Stalled) as stop:
             n = len(hist_f) - 1
             return SolveResult(np.asarray(objective.x_of(last[0])), isinstance(stop, _Done),
-                               str(stop), n, n, n, time.perf_counter() - t0, hist_f, hist_af,
-                               state["hessian"]() if "hessian" in state else None)
+                               str(stop), n, n, n, time.perf_counter() - t0, hist_f, hist_af)
     wall = time.perf_counter() - t0
     # SciPy's own counts of objective and gradient calls (each also runs the constraints)
     return SolveResult(np.asarray(objective.x_of(res.x)), bool(res.success), str(res.message),
                        int(res.nit), int(res.nfev), int(getattr(res, "njev", 0) or 0), wall,
-                       hist_f, hist_af, res.get("hessian"))
+                       hist_f, hist_af)
 
 
 CLEARANCE_SLACK_M = 1e-6  # distance noise of the queries is ~3e-8 m (motion/collision.py)
@@ -389,8 +375,7 @@ CLEARANCE_MISS_MAX_M = 0.01
 def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, dt_s: float,
              x0=None, maxiter: int = MAXITER, max_rounds: int = 4, check_dt_s: float = 1e-3,
              verify_drake: bool = True, af_initial=None, settle: int = 0,
-             stall: int = 0, progress: int = 0, af_dt_s: float | None = None,
-             warm_rounds: bool = False) -> CaseResult:
+             stall: int = 0, progress: int = 0, af_dt_s: float | None = None) -> CaseResult:
     """Solve ``stages`` in turn (each warm-starts the next), verify at 1 ms, correct, repeat.
 
     The 10 ms grid (the paper's) misses torque peaks between samples and integrates Eq. (10)
@@ -427,10 +412,9 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         rounds += 1
         guards = base.scaled(tau_scale, rate_scale, *avg_scale, clearance_extra_m=clear_extra,
                              clearance_times_s=clear_times, clearance_pairs=named)
-        warm = runs[-1].hessian if warm_rounds and rounds > 1 else None
         runs.append(solve(final(load, T_n / af_ratio, guards), x, maxiter=maxiter,
                           settle=settle if rounds == 1 else min(settle, ROUND_SETTLE),
-                          stall=stall, progress=progress, warm=warm, keep_hessian=warm_rounds))
+                          stall=stall, progress=progress))
         x = runs[-1].x
         v = verify(robot, motion, x, **check)
         grid = load.evaluate(x, grad=False)
