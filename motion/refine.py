@@ -102,6 +102,15 @@ def refine_behind(p: Problem, mo: SplineMotion, d: Design, fine_m: int = REFINED
                 d.ranges.count(r)
                 if r.feasible:
                     d.ranges.add(r.x, r.verification.af)
+        elif d.ranges.closest_x is not x0:
+            # the band came closer than where it started: equalize starts there. Robustness
+            # seed 30 case38 (UR10, 6.33 kg 7.1 cm off the flange axis, 5.5 s): the band
+            # converged to equal life within every limit at 1 ms (levels within 1e-8), Shortest
+            # from it stopped over two torque caps, and equalize, started from the motion the
+            # band had started from (1.16x apart), came no closer than that (T_accel CV 14 %):
+            # not found, with an equal-life motion in hand
+            x0 = d.ranges.closest_x
+            name = f"the narrowest band, {p.robot.joints[j].name} at m = {fine_m}"
     eq = d.cases.get("equalize")
     if eq is not None and not _found(eq):
         c = p.optimize(fine, [sub.stage(Equalize)], x0=x0, af_initial=eq.af_initial, **kw)

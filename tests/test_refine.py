@@ -115,3 +115,44 @@ def test_a_motion_met_together_is_kept_only_if_narrower_and_within_limits(planar
     r2 = witnessed(p, motion, [])
     r2.met(motion.initial_x(), out, p.T_n_h)
     assert r2.closest_x is None and not np.isfinite(r2.hi).any()
+
+
+class _ShortestFails:
+    """``p`` whose Shortest solves stop over a torque cap (as robustness seed 30 case38's did
+    from its band's motion), every other solve as ``p``'s; the Equalize starts recorded."""
+
+    def __init__(self, p):
+        self.p, self.equalize_starts = p, []
+
+    def __getattr__(self, name):
+        return getattr(self.p, name)
+
+    def optimize(self, motion, stages, **kw):
+        from dataclasses import replace
+        c = self.p.optimize(motion, stages, **kw)
+        name = stages[-1].name
+        if name == "equalize":
+            self.equalize_starts.append(np.asarray(kw["x0"], float))
+        if name == "shortest":
+            over = replace(c.verification, violations=["elbow torque 160 % of tau_max"])
+            c = replace(stopped(c), verification=over)
+        return c
+
+
+def test_equalize_starts_from_the_band_when_the_band_came_closer(planar_design):
+    """Shortest from the refined band failed: equalize starts from the band's motion, the
+    closest found together, not from the motion the band started from (seed 30 case38 ended
+    not found with an equal-life motion within every limit in hand)."""
+    p, motion, d = planar_design
+    nf = _not_found(p, motion, d)
+    nf.cases["equalize"] = stopped(nf.cases["equalize"])
+    ratio = nf.ranges.closest_ratio
+    fails = _ShortestFails(p)
+    fine = refine_behind(fails, motion, nf, fine_m=17, maxiter=200)
+    assert fine is not None and not _found(nf.cases["shortest"])
+    narrowest = nf.ranges.closest_x
+    assert nf.ranges.closest_ratio < min(ratio, 1.01)  # the band came closer
+    [x0] = fails.equalize_starts
+    assert np.array_equal(x0, narrowest)
+    assert _found(nf.cases["equalize"])
+    assert nf.routes["equalize"][-1].name.startswith("the narrowest band, ")
