@@ -8,7 +8,8 @@ its control points set, while the others' torques do not need finer curves. So t
 gets the finer m (59: 56 spans, nesting 28, so its m = 31 curve is an exact m = 59 one) and the
 others keep their m = 31 curves (:mod:`motion.subspace`: 190 variables on a UR, where every
 joint at m = 59 would be 330). From the closest motion found, :class:`Band` and then
-``Shortest`` over those variables, and ``Equalize`` from a shortest mode found.
+``Shortest`` over those variables, and ``Equalize`` from a shortest mode found, else from the
+band's motion if the band came closer than its start.
 
 Measured (robustness seed 10 case11: UR5, 2.94 kg 0.8 cm off the flange axis, t_f = 1.9 s; not
 found at m = 10, 17, 31, the closest motion with wrist_3 1.42x below the others): the band
