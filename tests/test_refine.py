@@ -2,6 +2,7 @@
 ranges overlap, and then over that joint's fine control points with the others' curves kept."""
 
 import copy
+from dataclasses import replace
 
 import numpy as np
 from conftest import stopped
@@ -101,7 +102,6 @@ def test_the_reason_names_the_refined_joint(planar_design):
 
 
 def test_a_motion_met_together_is_kept_only_if_narrower_and_within_limits(planar_design):
-    from dataclasses import replace
     p, motion, d = planar_design
     r = witnessed(p, motion, [])
     eq = d.cases["equalize"]
@@ -128,7 +128,6 @@ class _ShortestFails:
         return getattr(self.p, name)
 
     def optimize(self, motion, stages, **kw):
-        from dataclasses import replace
         c = self.p.optimize(motion, stages, **kw)
         name = stages[-1].name
         if name == "equalize":
