@@ -21,8 +21,24 @@ from dataclasses import dataclass
 import numpy as np
 
 from .collision import ClearanceGrid, robot_scene
+from .limits import VIOLATION_TOLERANCE
 from .load import LoadEval, LoadModel
 from .trajectory import peak_windows
+
+# How far outside a row an iterate may be for the settle rule to call it within every
+# constraint (motion.solver.solve's ``settle``), relative to the row's limit: the 1 ms
+# verification's own tolerance (motion.limits.VIOLATION_TOLERANCE), which still decides every
+# result. Each builder below puts it, in the row's unit, in its dict's "tol" (SciPy ignores the
+# key). An absolute 1e-6 in every unit kept a bound search at m = 31 from settling: UR5 + 4 kg
+# at 2 s, its iterates flat within 0.1 % from about iteration 120 sat 4-5e-4 N m outside their
+# torque rows (caps 28-150 N m) and 4-5e-4 outside the average-torque row (log): 895 iterations,
+# 64.6 s of the case's 123 s; 1e-4 of each limit 675 iterations, 1e-3 422, the bound the same.
+# Paired on five found cases of robustness seed 30 (old and new side by side, 2 cores): see
+# docs/benchmarks.md.
+SETTLE_REL = VIOLATION_TOLERANCE
+# The clearance rows' own (m): ten times the 1 ms check's slack (motion.solver.CLEARANCE_SLACK_M);
+# a deficit the 1 ms check finds is added to the clearance in the next correction round.
+SETTLE_CLEARANCE_M = 1e-5
 
 
 @dataclass(frozen=True)
@@ -169,7 +185,8 @@ class _Base:
             d = self.A @ self.x_of(z) + self.b
             return np.concatenate([self.c - d, self.c + d])
 
-        return [{"type": "ineq", "fun": fun, "jac": lambda z: jac}]
+        tol = SETTLE_REL * np.concatenate([self.c, self.c])
+        return [{"type": "ineq", "fun": fun, "jac": lambda z: jac, "tol": tol}]
 
     def rate_constraints(self):
         """``L_rate - |d tau/dt|`` >= 0, forward differences on the solve grid, windowed peaks."""
@@ -191,7 +208,8 @@ class _Base:
             return peak_constraint(d, dd, self.rate_limit[joints], windows)
 
         return [{"type": "ineq", "fun": lambda z: evaluate(z, False)[0],
-                 "jac": lambda z: self._pad(evaluate(z, True)[1])}]
+                 "jac": lambda z: self._pad(evaluate(z, True)[1]),
+                 "tol": SETTLE_REL * float(np.min(self.rate_limit[joints]))}]
 
     def average_constraints(self):
         """Catalogue limits on the average torque and speed: ``log T_lim - log tau_eq >= 0``
@@ -211,7 +229,7 @@ class _Base:
                 return ((e.daf_dx[jt] / e.af[jt, None] - dS1[jt] / S1[jt, None]) / a[:, None])
 
             out.append({"type": "ineq", "fun": lambda z: log_lim - log_teq(z, False),
-                        "jac": lambda z: self._pad(-log_teq(z, True))})
+                        "jac": lambda z: self._pad(-log_teq(z, True)), "tol": SETTLE_REL})
         if self.avg_speed_limit is not None:
             js = np.flatnonzero(np.isfinite(self.avg_speed_limit))
             scale = 1.0 / (load.motion.t_f_s * self.avg_speed_limit[js])
@@ -221,7 +239,7 @@ class _Base:
                 return (S1[js] * scale) if not grad else dS1[js] * scale[:, None]
 
             out.append({"type": "ineq", "fun": lambda z: 1.0 - speed(z, False),
-                        "jac": lambda z: self._pad(-speed(z, True))})
+                        "jac": lambda z: self._pad(-speed(z, True)), "tol": SETTLE_REL})
         return out
 
     def clearance_constraints(self):
@@ -231,7 +249,8 @@ class _Base:
             return []
         grid = self.clearance
         return [{"type": "ineq", "fun": lambda z: grid.values(self.x_of(z)),
-                 "jac": lambda z: self._pad(grid.jacobian(self.x_of(z)))}]
+                 "jac": lambda z: self._pad(grid.jacobian(self.x_of(z))),
+                 "tol": SETTLE_CLEARANCE_M}]
 
     def log_a(self, e: LoadEval) -> np.ndarray:
         return np.log(e.af) - self.log_Tn
@@ -330,4 +349,5 @@ class Shortest(_Base):
 
         tau_fun = lambda z: torque(z, False)[0]  # noqa: E731
         tau_jac = lambda z: self._pad(torque(z, True)[1])  # noqa: E731
-        return super().constraints() + [{"type": "ineq", "fun": tau_fun, "jac": tau_jac}]
+        return super().constraints() + [{"type": "ineq", "fun": tau_fun, "jac": tau_jac,
+                                         "tol": SETTLE_REL * float(np.min(self.tau_limit))}]

@@ -51,14 +51,16 @@ class _Stalled(Exception):
     """Raised from SLSQP's callback when its iterates stopped moving (``stall``)."""
 
 
-# A level-maximising solve (``objective.settles``: Shortest) may stop once its level has
-# settled: over ``settle`` iterations every iterate's s = log level stayed within SETTLE_GAIN
-# (0.1 %), and the current one is within every constraint (inequalities >= -SETTLE_TOL,
-# equalities within SETTLE_EQ_TOL in log AF, i.e. 0.01 %). SLSQP's own test (ftol on s) waits
-# for its multipliers too: robustness seed 14 case06 (Panda, m = 17), three Shortest routes
-# reached their final level within 0.5 % by iterations 36, 90 and 117 of 101, 250 and 323. (The
-# best iterate within the constraints alone is no test: on the paper robot at 5 s it stalled
-# while infeasible iterates still climbed, and stopping there lost 2.9 %.)
+# A level-maximising solve (``objective.settles``: Shortest, and Reach's searches of one AF)
+# may stop once its level has settled: over ``settle`` iterations every iterate's s = log level
+# stayed within SETTLE_GAIN (0.1 %), and the current one is within every constraint (each
+# inequality row to its own "tol", 0.1 % of its limit: motion.objective.SETTLE_REL; equalities
+# within SETTLE_EQ_TOL in log AF, i.e. 0.01 %; the stall rule below keeps SETTLE_TOL).
+# SLSQP's own test (ftol on s) waits for its multipliers too: robustness seed 14 case06
+# (Panda, m = 17), three Shortest routes reached their final level within 0.5 % by iterations
+# 36, 90 and 117 of 101, 250 and 323. (The best iterate within the constraints alone is no
+# test: on the paper robot at 5 s it stalled while infeasible iterates still climbed, and
+# stopping there lost 2.9 %.)
 SETTLE_GAIN = 1e-3
 SETTLE_TOL = 1e-6
 SETTLE_EQ_TOL = 1e-4
@@ -133,11 +135,14 @@ class ProgressWatch:
         return bool(now > PROGRESS_NEAR and now > (1.0 - PROGRESS_SHRINK) * before)
 
 
-def _within(cons, z) -> bool:
-    """Whether iterate ``z`` meets every constraint of ``cons`` (SciPy's dicts)."""
+def _within(cons, z, own: bool = False) -> bool:
+    """Whether iterate ``z`` meets every constraint of ``cons`` (SciPy's dicts): each
+    inequality row to SETTLE_TOL, or with ``own`` to its dict's "tol" (relative to its limit:
+    motion.objective.SETTLE_REL), each equality to SETTLE_EQ_TOL."""
     for c in cons:
         v = np.asarray(c["fun"](z), float)
-        if v.size and (np.min(v) < -SETTLE_TOL if c["type"] == "ineq"
+        tol = c.get("tol", SETTLE_TOL) if own else SETTLE_TOL
+        if v.size and (np.any(v < -tol) if c["type"] == "ineq"
                        else np.max(np.abs(v)) > SETTLE_EQ_TOL):
             return False
     return True
@@ -175,7 +180,7 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
             raise _Done(objective.done_message)
         if settle and len(hist_f) > settle:
             recent = hist_f[-settle - 1:]  # every iterate of the window, within the limits or not
-            if max(recent) - min(recent) < SETTLE_GAIN and _within(cons, z):
+            if max(recent) - min(recent) < SETTLE_GAIN and _within(cons, z, own=True):
                 raise _Done(f"stopped: the level moved less than {100 * SETTLE_GAIN:g} % in "
                             f"{settle} iterations, within every constraint")
         if watch.stalled(z) and not _within(cons, z):

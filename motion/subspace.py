@@ -150,7 +150,7 @@ class Restricted:
     def constraints(self):
         out = []
         for con in self.inner.constraints():
-            out.append({"type": con["type"],
+            out.append({**con,  # its type and settle tolerance (motion.objective.SETTLE_REL)
                         "fun": (lambda v, f=con["fun"]: f(self._z(v))),
                         "jac": (lambda v, j=con["jac"]: self._dv(j(self._z(v))))})
         return out
