@@ -51,6 +51,7 @@ class Reach(Shortest):
     # UR5 + 4 kg at 2 s, its bound searched again at m = 31 was flat within 0.1 % from about
     # iteration 120 and ran 895 (64.6 s of the case's 123 s; benchmarks.md)
     settles = True
+    settles_on = "AF"  # the settle rule's message: one joint's AF, not a common level
     n_extra = 0
     equal_life = False
     watches_spread = False

@@ -170,6 +170,7 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
     done = getattr(objective, "done", None)
     cons = objective.constraints()
     settle = settle if getattr(objective, "settles", False) else 0
+    what = getattr(objective, "settles_on", "level")  # what settled, for the message
 
     def callback(z):
         hist_f.append(float(objective.fun(z)))
@@ -181,7 +182,7 @@ def solve(objective, x0, *, maxiter: int = 500, ftol: float | None = None,
         if settle and len(hist_f) > settle:
             recent = hist_f[-settle - 1:]  # every iterate of the window, within the limits or not
             if max(recent) - min(recent) < SETTLE_GAIN and _within(cons, z, own=True):
-                raise _Done(f"stopped: the level moved less than {100 * SETTLE_GAIN:g} % in "
+                raise _Done(f"stopped: the {what} moved less than {100 * SETTLE_GAIN:g} % in "
                             f"{settle} iterations, within every constraint")
         if watch.stalled(z) and not _within(cons, z):
             raise _Stalled(f"{STALLED} more than {STALL_STEP:g} in {stall} iterations, "

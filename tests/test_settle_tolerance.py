@@ -59,6 +59,8 @@ def test_a_search_of_one_joints_af_asks_the_settle_rule(planar_design, monkeypat
     monkeypatch.setattr(solver, "_within", within)
     for window in (0, 1):
         asked.clear()
-        replace(p, settle_iterations=window).optimize(
+        c = replace(p, settle_iterations=window).optimize(
             motion, [Reach.of(0, 1.0)], x0=motion.initial_x(), verify_drake=False)
         assert (True in asked) == (window > 0)
+        # a search settles on its AF, not on a common level (its message says which)
+        assert c.solve.message.startswith("stopped: the AF moved") == (window > 0)
