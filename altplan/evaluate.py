@@ -10,7 +10,7 @@ import numpy as np
 
 from motion.control_points import AUTO_CONTROL_POINTS
 from motion.load import LoadModel
-from motion.solver import sample_motion
+from motion.verification import sample_motion
 from motion.trajectory import SplineMotion
 
 from .schema import AUTO

@@ -17,7 +17,7 @@ from motion.control_points import (AUTO_CONTROL_POINTS, PROGRESS_ITERATIONS,
 from motion.objective import Safeguards
 from motion.problem import Problem
 from motion.ranges import JointRanges, reach_joint, witnessed
-from motion.solver import sample_motion
+from motion.verification import sample_motion
 from motion.modes import Design
 from motion.testmode import (add_ranges, design, finish, improve_from, range_starts, seeded,
                              shortest_as_equalize)

@@ -4,7 +4,7 @@ Each of ``tests/studies/{ur5_4kg,ur10_10kg,panda_1p5kg,ur5_bare}_auto.yaml`` at 
 at m = 10, 17, 31 (the auto-m ladder), built as ``altplan.tasks._case`` builds it. Each
 problem -- equalize from the uniform motion, shortest from the uniform motion and from that
 method's equalize optimum (the tool's start) -- goes through the tool's own pipeline
-(``Problem.optimize``: 10 ms grid, 1 ms correction rounds) with ``motion.solver.solve``
+(``Problem.optimize``: 10 ms grid, 1 ms correction rounds) with ``motion.slsqp.solve``
 swapped for the method under test:
 
 * ``slsqp``: as shipped;
@@ -51,7 +51,8 @@ from altplan.study import load_study  # noqa: E402
 from motion.collision import ClearanceGrid  # noqa: E402
 from motion.drake_solvers import solve_drake  # noqa: E402
 from motion.objective import Equalize, Shortest  # noqa: E402
-from motion.solver import CV_TARGET, SolveResult  # noqa: E402
+from motion.slsqp import SolveResult  # noqa: E402
+from motion.solver import CV_TARGET  # noqa: E402
 
 STUDIES = ["ur5_4kg_auto", "ur10_10kg_auto", "panda_1p5kg_auto", "ur5_bare_auto"]
 # the default set; ``casadi`` and ``sqp`` (CasADi and PIQP are no dependencies of the tool)

@@ -33,7 +33,7 @@ from altplan.study import build_robot, load_study, poses_rad  # noqa: E402
 from motion.drake_model import DrakeInverseDynamics  # noqa: E402
 from motion.load import LoadEval, LoadModel  # noqa: E402
 from motion.objective import Equalize, Shortest  # noqa: E402
-from motion.solver import solve  # noqa: E402
+from motion.slsqp import solve  # noqa: E402
 from motion.trajectory import SplineMotion  # noqa: E402
 from record import recorded  # noqa: E402
 

@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT))
 from altplan.tasks import _case  # noqa: E402
 from motion.load import LoadModel  # noqa: E402
 from motion.objective import Shortest  # noqa: E402
-from motion.solver import solve  # noqa: E402
+from motion.slsqp import solve  # noqa: E402
 from motion.trajectory import SplineMotion  # noqa: E402
 from fortran_time import fortran_seconds  # noqa: E402
 from record import append  # noqa: E402

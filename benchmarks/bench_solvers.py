@@ -35,7 +35,8 @@ from motion.objective import Equalize, Shortest  # noqa: E402
 from motion.problem import Problem  # noqa: E402
 from motion.relaxations import Reach  # noqa: E402
 from motion.ranges import reachable  # noqa: E402
-from motion.solver import solve, verify  # noqa: E402
+from motion.slsqp import solve  # noqa: E402
+from motion.verification import verify  # noqa: E402
 from motion.trajectory import SplineMotion  # noqa: E402
 from record import recorded  # noqa: E402
 

@@ -15,7 +15,7 @@ declared zero: the Hessian is exact for everything else and leaves out the clear
 curvature (the Gauss-Newton part of it).
 
 ``solve_casadi(objective, x0, maxiter=..., wall_s=...)`` returns a
-:class:`motion.solver.SolveResult`, so ``benchmarks/bench_failing_solvers.py`` can swap it in
+:class:`motion.slsqp.SolveResult`, so ``benchmarks/bench_failing_solvers.py`` can swap it in
 for SLSQP (method ``casadi``). Needs ``pip install casadi`` (3.8: IPOPT and MUMPS bundled);
 not a dependency of the tool.
 """
@@ -31,7 +31,7 @@ import time
 import numpy as np
 
 from motion.objective import Shortest
-from motion.solver import SolveResult
+from motion.slsqp import SolveResult
 from motion.spatial import ad_matrix, adjoint, inverse
 
 EPS_QD_RAD_S = 1e-4  # |qd| ~ sqrt(qd^2 + eps^2): 1e-4 rad/s moves an AF by < 1e-4 relative

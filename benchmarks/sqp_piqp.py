@@ -28,7 +28,7 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-from motion.solver import SolveResult
+from motion.slsqp import SolveResult
 
 RHO = 1e4  # elastic weight: above every multiplier met (level rows ~1/n, clearance ~1e2 / m)
 ARMIJO = 1e-4
@@ -196,7 +196,7 @@ def compare(study: str, t_f_s: float, m: int, objective: str, maxiter: int) -> N
     from altplan.tasks import _loaded
     from motion.load import LoadModel
     from motion.objective import Equalize, Shortest
-    from motion.solver import solve
+    from motion.slsqp import solve
     from motion.trajectory import SplineMotion
 
     st, p = _loaded(study, None)

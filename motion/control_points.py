@@ -54,7 +54,7 @@ CLIMB_MAX_M = 17
 # Panda, m = 17); the UR5 + 4 kg case spent 52 s of its 88 s at m = 10 in 500-iteration stalls.
 LOW_M_MAXITER = 250
 # An auto-m case's Shortest solves stop once their level moved less than 0.1 % in this many
-# iterations, within every constraint (motion.solver.solve's ``settle``; a study that fixes m
+# iterations, within every constraint (motion.slsqp.solve's ``settle``; a study that fixes m
 # runs them to SLSQP's own test). Levels climb in steps as the active set changes: the paper
 # robot at 5 s from the uniform motion was flat within 0.1 % over iterations 165-210 and then
 # rose 2.6 % by iteration 300; 30 stopped it on that step, 60 at iteration 350 of 393 with the
@@ -65,11 +65,11 @@ LOW_M_MAXITER = 250
 # +22 % (median 1.00x), walls +22 % in all (364 -> 445 s): not adopted.
 SETTLE_ITERATIONS = 60
 # An auto-m case's solves (every objective) stop once their iterates stopped moving over this
-# many iterations (motion.solver.solve's ``stall``). Measured with 30 (robustness seed 17, four
-# cases): see motion.solver.STALL_STEP.
+# many iterations (motion.slsqp.solve's ``stall``). Measured with 30 (robustness seed 17, four
+# cases): see motion.slsqp.STALL_STEP.
 STALL_ITERATIONS = 30
 # An auto-m case's equal-life solves stop once their joints came no closer over this many
-# iterations (motion.solver.solve's ``progress``; measured: motion.solver.PROGRESS_SHRINK).
+# iterations (motion.slsqp.solve's ``progress``; measured: motion.slsqp.PROGRESS_SHRINK).
 # Plateaus of 25-50 iterations before a drop were common in the recorded solves (seed 22 case01,
 # UR10: the route that found it sat at its start's spread for 25-50 iterations); replayed on the
 # records of seven seed-22 cases, 40 would have cut 0-47 % of the five found cases' equal-life

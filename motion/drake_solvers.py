@@ -15,7 +15,7 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
 from pydrake.solvers import IpoptSolver, MathematicalProgram, SnoptSolver, SolverOptions
 
-from .solver import SolveResult
+from .slsqp import SolveResult
 
 
 def _cost(fun, jac):

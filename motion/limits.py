@@ -3,7 +3,7 @@
 Each :class:`Limit` says what it bounds, in which unit, what bounds it, where the optimizer
 imposes it, which results.json keys carry it, how the 1 ms verification measures it
 (:meth:`Limit.used`) and how the report shows it; :func:`state` says whether a share of a bound
-is violated, active or neither. The 1 ms verification (:func:`motion.solver.verify`), the
+is violated, active or neither. The 1 ms verification (:func:`motion.verification.verify`), the
 report's limit table and its independent re-check from the CSVs (``altplan.report``: the
 re-check computes each value its own way, for the limits it knows) iterate over
 :data:`JOINT_LIMITS` and share the tolerances below: a new limit is one entry here, plus its
@@ -25,7 +25,7 @@ ACTIVE_FRACTION = 0.99  # a limit is "active" from 99 % of its bound (docs/resul
 
 @dataclass(frozen=True)
 class Measured:
-    """One motion's per-joint measurements at 1 ms and their bounds (motion.solver.verify)."""
+    """One motion's per-joint measurements at 1 ms and their bounds (motion.verification.verify)."""
 
     tau_ratio: np.ndarray  # peak |tau| / tau_max
     allowed_ratio: np.ndarray  # the torque margin

@@ -26,7 +26,7 @@ from .load import LoadEval, LoadModel
 from .trajectory import peak_windows
 
 # How far outside a row an iterate may be for the settle rule to call it within every
-# constraint (motion.solver.solve's ``settle``), relative to the row's limit: the 1 ms
+# constraint (motion.slsqp.solve's ``settle``), relative to the row's limit: the 1 ms
 # verification's own tolerance (motion.limits.VIOLATION_TOLERANCE), which still decides every
 # result. Each builder below puts it, in the row's unit, in its dict's "tol" (SciPy ignores the
 # key). An absolute 1e-6 in every unit kept a bound search at m = 31 from settling: UR5 + 4 kg
@@ -36,7 +36,7 @@ from .trajectory import peak_windows
 # Paired on five found cases of robustness seed 30 (old and new side by side, 2 cores): see
 # docs/benchmarks.md.
 SETTLE_REL = VIOLATION_TOLERANCE
-# The clearance rows' own (m): ten times the 1 ms check's slack (motion.solver.CLEARANCE_SLACK_M);
+# The clearance rows' own (m): ten times the 1 ms check's slack (motion.verification.CLEARANCE_SLACK_M);
 # a deficit the 1 ms check finds is added to the clearance in the next correction round.
 SETTLE_CLEARANCE_M = 1e-5
 
@@ -160,7 +160,7 @@ class _Base:
     n_extra = 1  # the common level s = log a_i, after x
     equal_life = True  # a result must have equal accelerated test times
     # its solves aim at equal life: they may stop once the joints came no closer
-    # (motion.solver.ProgressWatch)
+    # (motion.slsqp.ProgressWatch)
     watches_spread = True
     WINDOWS_PER_SPAN = 4
     ftol = 1e-12  # SLSQP's objective tolerance; the AM/GM ratio must reach ~CV^2/2 << 1e-6
@@ -329,7 +329,7 @@ class Shortest(_Base):
     """
 
     name = "shortest"
-    settles = True  # may stop once its level settled (motion.solver.solve's ``settle``)
+    settles = True  # may stop once its level settled (motion.slsqp.solve's ``settle``)
     # on s = log AF, i.e. stop when an iteration gains < 1e-7 relative AF: 1e-9 gave the same
     # optima (4 digits) at t_f = 6 and 8 s in 1.1-2.1x the time
     ftol = 1e-7

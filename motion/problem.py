@@ -17,7 +17,8 @@ import numpy as np
 
 from .objective import Safeguards
 from .robot import Robot
-from .solver import CaseResult, Verification, optimize, verify
+from .solver import CaseResult, optimize
+from .verification import Verification, verify
 from .trajectory import SplineMotion
 
 
@@ -28,13 +29,13 @@ class Problem:
     safeguards: Safeguards
     dt_s: float  # the optimizer's grid (the study's motion.dt_s)
     # Shortest solves stop once their level settled over this many iterations (0: SLSQP's own
-    # test, as in the paper; motion.solver.solve)
+    # test, as in the paper; motion.slsqp.solve)
     settle_iterations: int = 0
     # every solve stops, unconverged, once its iterates stopped moving over this many
-    # iterations (0: never; motion.solver.solve's ``stall``)
+    # iterations (0: never; motion.slsqp.solve's ``stall``)
     stall_iterations: int = 0
     # equal-life solves stop, unconverged, once their joints came no closer over this many
-    # iterations (0: never; motion.solver.solve's ``progress``)
+    # iterations (0: never; motion.slsqp.solve's ``progress``)
     progress_iterations: int = 0
     # the solves' AFs on this finer grid from the solve grid's dynamics (motion.quadrature;
     # None: on the solve grid, the paper's sum)
@@ -68,7 +69,7 @@ class Problem:
         return motion.knot_grid_dt(dt) if self.knot_grid else dt
 
     def check(self) -> dict:
-        """The keyword arguments of :func:`motion.solver.verify` for these safeguards (no Drake
+        """The keyword arguments of :func:`motion.verification.verify` for these safeguards (no Drake
         comparison: the designs run it once on what they return)."""
         return dict(torque_margin=np.asarray(self.safeguards.torque_margin, float)
                     * np.ones(self.robot.dof),
@@ -76,5 +77,5 @@ class Problem:
                     speed_margin=self.safeguards.speed_margin, drake=False)
 
     def verify(self, motion: SplineMotion, x) -> Verification:
-        """Every limit of motion ``x`` at 1 ms (:func:`motion.solver.verify`)."""
+        """Every limit of motion ``x`` at 1 ms (:func:`motion.verification.verify`)."""
         return verify(self.robot, motion, x, **self.check())

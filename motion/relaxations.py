@@ -47,7 +47,7 @@ class Reach(Shortest):
     """
 
     name = "reach"
-    # may stop once its AF settled, as Shortest's level (motion.solver.solve's ``settle``):
+    # may stop once its AF settled, as Shortest's level (motion.slsqp.solve's ``settle``):
     # UR5 + 4 kg at 2 s, its bound searched again at m = 31 was flat within 0.1 % from about
     # iteration 120 and ran 895 (64.6 s of the case's 123 s; benchmarks.md)
     settles = True

@@ -34,7 +34,8 @@ from .load import LoadModel
 # Design and Route live in motion.modes; importing them here also keeps the partial results of
 # earlier runs (pickled as motion.testmode.Design) loadable by --resume
 from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals, distinct
-from .solver import MAXITER, UNFINISHED, CaseResult, drake_checked, solve
+from .slsqp import UNFINISHED, solve
+from .solver import MAXITER, CaseResult, drake_checked
 from .trajectory import SplineMotion
 
 FALLBACK_FRACTIONS = (0.8, 0.6)
@@ -167,8 +168,8 @@ def _broke_down(c: CaseResult) -> bool:
     0.12-0.65 (six, in seed 8 case00, seed 9 case03, seed 10 case02 and case07) gained nothing
     through the band and added 12-100 % to their cases' solver evaluations, so they are left as
     they are; one near equal life is :func:`finish_shortest`'s. A stalled solve
-    (:data:`motion.solver.STALL_STEP`), or one whose joints came no closer
-    (:class:`motion.solver.ProgressWatch`), is one the iteration limit would have stopped
+    (:data:`motion.slsqp.STALL_STEP`), or one whose joints came no closer
+    (:class:`motion.slsqp.ProgressWatch`), is one the iteration limit would have stopped
     later."""
     return (not _found(c) and not c.solve.converged and not c.t_accel_cv <= FINISH_CV
             and not c.solve.message.startswith(UNFINISHED))

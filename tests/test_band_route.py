@@ -14,7 +14,7 @@ from motion.modes import FINISH_CV, _found, _level
 from motion.objective import Shortest
 from motion.ranges import JointRanges
 from motion.relaxations import Band, MaxMin
-from motion.solver import solve
+from motion.slsqp import solve
 from motion.testmode import _broke_down, _maxmin_routes
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -249,7 +249,7 @@ def test_the_keep_out_box_is_avoided(shipped_run):
 def test_a_clearance_violation_is_reported(tmp_path):
     """A motion through the floor: infeasible at 1 ms with the pair, time and distance."""
     study, robot = _robot()
-    from motion.solver import verify
+    from motion.verification import verify
     q0, qf = np.radians([j.start_deg for j in study.joints]), np.radians([j.end_deg for j in study.joints])
     motion = SplineMotion(q0, qf, 2.0, 10)
     x = motion.initial_x().reshape(robot.dof, -1)

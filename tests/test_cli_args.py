@@ -73,7 +73,7 @@ def test_outdir_that_is_a_file(tmp_path, capsys):
 
 def test_non_finite_motion_is_never_feasible():
     from altplan.study import build_robot, load_study, poses_rad
-    from motion.solver import verify
+    from motion.verification import verify
     from motion.trajectory import SplineMotion
     import numpy as np
 

@@ -9,7 +9,7 @@ from altplan.study import load_study
 from altplan.tasks import problem
 from conftest import planar_auto_and_fixed
 from motion.load import LoadModel
-from motion.solver import sample_motion
+from motion.verification import sample_motion
 from motion.trajectory import SplineMotion
 
 

@@ -61,6 +61,6 @@ def test_only_an_auto_m_study_gets_the_shorter_budgets(tmp_path):
     assert problem(load_study(auto)).relaxation_maxiter == RELAXATION_ITERATIONS
     assert problem(load_study(fixed)).relaxation_maxiter == Problem.relaxation_maxiter == 200
     assert RELAXATION_ITERATIONS < 200
-    # equal-life solves that come no closer (motion.solver.ProgressWatch): auto m only
+    # equal-life solves that come no closer (motion.slsqp.ProgressWatch): auto m only
     assert problem(load_study(auto)).progress_iterations == PROGRESS_ITERATIONS > 0
     assert problem(load_study(fixed)).progress_iterations == Problem.progress_iterations == 0

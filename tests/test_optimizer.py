@@ -1,7 +1,7 @@
 """Optimized test motions: convergence, equal accelerated test times, limits at 1 ms, Drake.
 
 Every claim the solver makes about a result is re-checked here independently of
-``motion.solver.verify``: the motion is re-sampled at 1 ms with ``SplineMotion.sample``, torques
+``motion.verification.verify``: the motion is re-sampled at 1 ms with ``SplineMotion.sample``, torques
 come from Drake (``DrakeInverseDynamics``, the authority) and AFs from Eq. (10) of
 ``reliability.acceleration``. Tolerance 0.1 % (the paper's Table 7 CV, and verify's tolerance).
 
@@ -23,8 +23,9 @@ from motion.objective import Equalize, Safeguards, Shortest
 from motion.problem import Problem
 from motion.control_points import SETTLE_ITERATIONS, STALL_ITERATIONS
 from motion.relaxations import Reach
-from motion.solver import (CV_TARGET, STALL_STEP, StallWatch, _within, optimize, sample_motion,
-                           solve)
+from motion.slsqp import STALL_STEP, StallWatch, _within, solve
+from motion.solver import CV_TARGET, optimize
+from motion.verification import sample_motion
 from motion.ranges import PERTURBED_STARTS, reach_joint, reachable, witnessed
 from motion.testmode import design
 from motion.trajectory import SplineMotion

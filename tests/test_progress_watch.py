@@ -1,13 +1,13 @@
 """An equal-life solve stops once its joints came no closer (issue 15): over ``progress``
 iterations the smallest spread of its iterates' log AFs shrank by less than PROGRESS_SHRINK
-(motion.solver.ProgressWatch). Only auto-m studies set it (tests/test_later_rounds.py); the
+(motion.slsqp.ProgressWatch). Only auto-m studies set it (tests/test_later_rounds.py); the
 paper's runs are unchanged."""
 
 from types import SimpleNamespace
 
 import numpy as np
 
-from motion.solver import (NO_PROGRESS, PROGRESS_NEAR, PROGRESS_SHRINK, UNFINISHED,
+from motion.slsqp import (NO_PROGRESS, PROGRESS_NEAR, PROGRESS_SHRINK, UNFINISHED,
                            ProgressWatch, solve)
 
 

@@ -9,7 +9,7 @@ import pytest
 from altplan.study import build_robot, load_study, poses_rad
 from motion.load import LoadModel
 from motion.quadrature import catmull_rom
-from motion.solver import sample_motion
+from motion.verification import sample_motion
 from motion.trajectory import SplineMotion
 from reliability.acceleration import acceleration_factor
 

@@ -1,12 +1,12 @@
 """The settle rule's "within every constraint" is each row's own tolerance, 0.1 % of its limit
 (motion.objective.SETTLE_REL), and the searches of one joint's AF (Reach) settle too; the
-stall rule keeps the absolute SETTLE_TOL (motion.solver)."""
+stall rule keeps the absolute SETTLE_TOL (motion.slsqp)."""
 
 from dataclasses import replace
 
 import numpy as np
 
-import motion.solver as solver
+import motion.slsqp as slsqp
 from motion.load import LoadModel
 from motion.objective import SETTLE_CLEARANCE_M, SETTLE_REL, Shortest
 from motion.relaxations import Reach
@@ -22,11 +22,11 @@ def _row(value, tol=None):
 def test_a_row_just_outside_is_within_its_own_tolerance_only():
     z = np.zeros(1)
     near = [_row(-5e-4, tol=1e-3)]  # 5e-4 N m over a row whose tolerance is 1e-3 N m
-    assert solver._within(near, z, own=True)
-    assert not solver._within(near, z)  # the stall rule's absolute test
-    assert not solver._within([_row(-2e-3, tol=1e-3)], z, own=True)
-    assert not solver._within([_row(-5e-4)], z, own=True)  # no tolerance of its own: 1e-6
-    assert solver._within([_row(0.0), {"type": "eq", "fun": lambda z: np.array([5e-5])}], z)
+    assert slsqp._within(near, z, own=True)
+    assert not slsqp._within(near, z)  # the stall rule's absolute test
+    assert not slsqp._within([_row(-2e-3, tol=1e-3)], z, own=True)
+    assert not slsqp._within([_row(-5e-4)], z, own=True)  # no tolerance of its own: 1e-6
+    assert slsqp._within([_row(0.0), {"type": "eq", "fun": lambda z: np.array([5e-5])}], z)
 
 
 def test_every_row_group_carries_its_tolerance_through_a_restriction(planar_design):
@@ -51,12 +51,12 @@ def test_every_row_group_carries_its_tolerance_through_a_restriction(planar_desi
 
 def test_a_search_of_one_joints_af_asks_the_settle_rule(planar_design, monkeypatch):
     p, motion, _ = planar_design
-    asked, real = [], solver._within
+    asked, real = [], slsqp._within
 
     def within(cons, z, own=False):
         asked.append(own)
         return real(cons, z, own)
-    monkeypatch.setattr(solver, "_within", within)
+    monkeypatch.setattr(slsqp, "_within", within)
     for window in (0, 1):
         asked.clear()
         c = replace(p, settle_iterations=window).optimize(
