@@ -18,9 +18,8 @@ from motion.objective import Safeguards
 from motion.problem import Problem
 from motion.ranges import JointRanges, reach_joint, witnessed
 from motion.verification import sample_motion
-from motion.modes import Design
-from motion.testmode import (add_ranges, design, finish, improve_from, range_starts, seeded,
-                             shortest_as_equalize)
+from motion.modes import Design, shortest_as_equalize
+from motion.testmode import add_ranges, design, finish, improve_from, range_starts, seeded
 from motion.trajectory import SplineMotion
 
 from .bundle import Bundle, materialise

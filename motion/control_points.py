@@ -34,9 +34,8 @@ from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, closest
 from .refine import REFINED_M, refine_behind
 from .solver import MAXITER
-from .modes import Design, _found, _level
-from .testmode import (add_ranges, design, equalize_route, finish, improve_from, range_starts,
-                       stand_ins)
+from .modes import Design, _found, _level, stand_ins
+from .testmode import add_ranges, design, equalize_route, finish, improve_from, range_starts
 from .trajectory import SplineMotion
 from .verdict import decided_below, impossible_at, together_starts
 

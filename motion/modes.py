@@ -1,5 +1,5 @@
 """What a design holds: its test modes, the routes tried to them, and the tests a mode is kept
-by (found, its common level), shared by :mod:`motion.testmode` (the routes of one m),
+by (found, its common level; one objective's mode standing in for the other's), shared by :mod:`motion.testmode` (the routes of one m),
 :mod:`motion.control_points` (the auto-m ladder) and :mod:`altplan` (results, tasks)."""
 
 from __future__ import annotations
@@ -97,3 +97,46 @@ def _found(c: CaseResult) -> bool:
 def _level(c: CaseResult) -> float:
     """Common level of an equal-life result: 1 / its longest accelerated test time."""
     return float(np.min(np.asarray(c.verification.af) / c.T_n_h))
+
+
+def equalize_as_shortest(d: Design, eq: CaseResult | None = None) -> bool:
+    """When no ``shortest`` route reached equal life but ``equalize`` did, the equalize test
+    mode is the shortest equal-life test found: kept as the shortest mode, and said so (its
+    routes and their work stay on record). Measured before this rule (robustness seeds 2-4):
+    of the objective cases not found, about a third were a shortest one whose equalize mode
+    was found. ``eq``: the equalize mode when the study did not ask for it (a shortest-only
+    study's design still solves it). Returns whether it applied."""
+    return _stand_in(d, "shortest", d.cases.get("equalize", eq))
+
+
+def shortest_as_equalize(d: Design) -> bool:
+    """When no ``equalize`` route reached equal life but ``shortest`` did, the shortest test mode
+    is an equalize mode: an equal-life motion within every limit is a minimum of Eq. (16)
+    (log AM = log GM, no torque overrun). Kept as the equalize mode, and said so (its routes
+    stay on record). Measured (robustness seed 21 case00, UR5 2.67 kg at 2.8 s): shortest found
+    at m = 59 / 31, equalize from it stopped on its iteration limit, and the case reported
+    equalize `not found` beside a found equal-life mode. Returns whether it applied."""
+    return _stand_in(d, "equalize", d.cases.get("shortest"))
+
+
+def stand_ins(d: Design, eq: CaseResult | None = None) -> None:
+    """Each objective not found takes the other's found mode (:func:`equalize_as_shortest`,
+    then :func:`shortest_as_equalize`)."""
+    equalize_as_shortest(d, eq)
+    shortest_as_equalize(d)
+
+
+def _stand_in(d: Design, missing: str, mode: CaseResult | None) -> bool:
+    """``mode`` (the other objective's, found) kept as objective ``missing``'s mode if that one
+    is not found, said so in its message, routes and choice; its own work stays counted."""
+    own = d.cases.get(missing)
+    if own is None or mode is None or _found(own) or not _found(mode):
+        return False
+    other = mode.objective
+    note = f"; no {missing} route reached equal life: the {other} test mode is the {missing} found"
+    d.cases[missing] = replace(_with_totals(mode, [own], note), objective=missing,
+                               alternatives=list(own.alternatives))
+    d.routes.setdefault(missing, []).append(Route.of(f"the {other} test mode, as it is", mode))
+    d.chosen[missing] = (f"no {missing} route reached equal life; kept the {other} test mode "
+                         f"(an equal-life motion within every limit) as the {missing} found")
+    return True

@@ -33,7 +33,7 @@ from .robot import Robot
 from .load import LoadModel
 # Design and Route live in motion.modes; importing them here also keeps the partial results of
 # earlier runs (pickled as motion.testmode.Design) loadable by --resume
-from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals, distinct
+from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals, distinct, stand_ins
 from .slsqp import UNFINISHED, solve
 from .solver import MAXITER, CaseResult, drake_checked
 from .trajectory import SplineMotion
@@ -232,7 +232,7 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
     """Test modes of one cycle time for the requested objectives (shortest needs equalize).
     Each joint's reachable AF range is computed when ``ranges`` is True, or when it is None and
     ``shortest`` is asked for; False skips it (a design search adds them later, where they
-    matter: :func:`add_ranges`). ``fallback``: :func:`finish` and :func:`stand_ins`
+    matter: :func:`add_ranges`). ``fallback``: :func:`finish` and :func:`motion.modes.stand_ins`
     at the end (an auto-m design applies them per m and after its last m instead).
     ``uniform_maxmin``: see :func:`design_shortest`."""
     af_initial = p.verify(motion, motion.initial_x()).af  # once per cycle time
@@ -268,49 +268,6 @@ def design(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | None 
             if c.feasible:
                 out.ranges.add(c.x, c.verification.af)
     return out
-
-
-def equalize_as_shortest(d: Design, eq: CaseResult | None = None) -> bool:
-    """When no ``shortest`` route reached equal life but ``equalize`` did, the equalize test
-    mode is the shortest equal-life test found: kept as the shortest mode, and said so (its
-    routes and their work stay on record). Measured before this rule (robustness seeds 2-4):
-    of the objective cases not found, about a third were a shortest one whose equalize mode
-    was found. ``eq``: the equalize mode when the study did not ask for it (a shortest-only
-    study's design still solves it). Returns whether it applied."""
-    return _stand_in(d, "shortest", d.cases.get("equalize", eq))
-
-
-def shortest_as_equalize(d: Design) -> bool:
-    """When no ``equalize`` route reached equal life but ``shortest`` did, the shortest test mode
-    is an equalize mode: an equal-life motion within every limit is a minimum of Eq. (16)
-    (log AM = log GM, no torque overrun). Kept as the equalize mode, and said so (its routes
-    stay on record). Measured (robustness seed 21 case00, UR5 2.67 kg at 2.8 s): shortest found
-    at m = 59 / 31, equalize from it stopped on its iteration limit, and the case reported
-    equalize `not found` beside a found equal-life mode. Returns whether it applied."""
-    return _stand_in(d, "equalize", d.cases.get("shortest"))
-
-
-def stand_ins(d: Design, eq: CaseResult | None = None) -> None:
-    """Each objective not found takes the other's found mode (:func:`equalize_as_shortest`,
-    then :func:`shortest_as_equalize`)."""
-    equalize_as_shortest(d, eq)
-    shortest_as_equalize(d)
-
-
-def _stand_in(d: Design, missing: str, mode: CaseResult | None) -> bool:
-    """``mode`` (the other objective's, found) kept as objective ``missing``'s mode if that one
-    is not found, said so in its message, routes and choice; its own work stays counted."""
-    own = d.cases.get(missing)
-    if own is None or mode is None or _found(own) or not _found(mode):
-        return False
-    other = mode.objective
-    note = f"; no {missing} route reached equal life: the {other} test mode is the {missing} found"
-    d.cases[missing] = replace(_with_totals(mode, [own], note), objective=missing,
-                               alternatives=list(own.alternatives))
-    d.routes.setdefault(missing, []).append(Route.of(f"the {other} test mode, as it is", mode))
-    d.chosen[missing] = (f"no {missing} route reached equal life; kept the {other} test mode "
-                         f"(an equal-life motion within every limit) as the {missing} found")
-    return True
 
 
 def finished_by_equalize(p: Problem, motion: SplineMotion, x0, af_initial,
@@ -388,7 +345,7 @@ def improve_from(p: Problem, motion: SplineMotion, d: Design,
 
 def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
     """The motions the ranges of a design start from: the start motion and its test modes,
-    each once (a shortest case may be the equalize mode: :func:`equalize_as_shortest`); and
+    each once (a shortest case may be the equalize mode: :func:`motion.modes.equalize_as_shortest`); and
     the uniform motion too when the auto-m ladder started the routes elsewhere (outside a
     limit, it is still a start for the extremes: ``SplineMotion.start_carried_from_m``)."""
     own = [motion.uniform_x()] if getattr(motion, "start_carried_from_m", None) else []

@@ -1,12 +1,12 @@
 """A found shortest mode stands in for an equalize mode not found: an equal-life motion within
-every limit is a minimum of Eq. (16) (``motion.testmode.shortest_as_equalize``)."""
+every limit is a minimum of Eq. (16) (``motion.modes.shortest_as_equalize``)."""
 
 from dataclasses import replace
 
 from conftest import stopped
 
 from motion.modes import Design, _found
-from motion.testmode import shortest_as_equalize
+from motion.modes import shortest_as_equalize
 
 
 def _copy(d: Design) -> Design:

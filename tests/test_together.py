@@ -131,7 +131,7 @@ def test_auto_m_case_not_found_is_searched_together_and_says_so(tmp_path):
 
 
 def test_an_equalize_mode_found_stands_for_a_shortest_mode_not_found():
-    """motion.testmode.equalize_as_shortest: only when shortest failed and equalize did not;
+    """motion.modes.equalize_as_shortest: only when shortest failed and equalize did not;
     the shortest case then is the equalize motion, named so, with shortest's routes kept."""
     from dataclasses import replace
 
@@ -140,7 +140,8 @@ def test_an_equalize_mode_found_stands_for_a_shortest_mode_not_found():
     from motion.objective import Safeguards
     from motion.problem import Problem
     from motion.modes import Design, _found
-    from motion.testmode import design, equalize_as_shortest
+    from motion.modes import equalize_as_shortest
+    from motion.testmode import design
     from motion.trajectory import SplineMotion
 
     study = load_study(ROOT / "tests" / "studies" / "planar2.yaml")
