@@ -48,7 +48,7 @@ sys.path.insert(0, str(ROOT))
 import motion.solver as ms  # noqa: E402
 from altplan.tasks import _case  # noqa: E402
 from altplan.study import load_study  # noqa: E402
-from motion.collision import ClearanceGrid  # noqa: E402
+from motion.clearance_grid import ClearanceGrid  # noqa: E402
 from motion.drake_solvers import solve_drake  # noqa: E402
 from motion.objective import Equalize, Shortest  # noqa: E402
 from motion.slsqp import SolveResult  # noqa: E402

@@ -10,7 +10,7 @@ the torque (and rate) limit is imposed at every sample, not on windowed peaks (I
 does not grow with the rows the way SLSQP's does), and ``|v|`` is ``sqrt(v^2 + eps^2)`` so that
 the Hessian exists (``EPS_*``; the tool's 1 ms check afterwards uses the exact ``|v|``).
 The clearance rows (Coal's distances, no CasADi form) enter as a callback with the tool's own
-values and exact Jacobian (:class:`motion.collision.ClearanceGrid`) whose second derivative is
+values and exact Jacobian (:class:`motion.clearance_grid.ClearanceGrid`) whose second derivative is
 declared zero: the Hessian is exact for everything else and leaves out the clearance rows'
 curvature (the Gauss-Newton part of it).
 

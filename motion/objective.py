@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .collision import ClearanceGrid, robot_scene
+from .clearance_grid import ClearanceGrid
+from .collision import robot_scene
 from .limits import VIOLATION_TOLERANCE
 from .load import LoadEval, LoadModel
 from .trajectory import peak_windows
@@ -244,7 +245,7 @@ class _Base:
 
     def clearance_constraints(self):
         """``d_p,w - clearance >= 0``: per checked pair p and window w of the coarse clearance
-        grid, the smallest signed distance (:class:`motion.collision.ClearanceGrid`)."""
+        grid, the smallest signed distance (:class:`motion.clearance_grid.ClearanceGrid`)."""
         if self.clearance is None:
             return []
         grid = self.clearance

@@ -166,7 +166,7 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
         clear_times += _missed_at(v)
         equal = not final.equal_life or _cv(T_n / np.asarray(v.af)) <= CV_TARGET
         # A solve that went deep into an obstacle met a pair it did not constrain (only pairs
-        # near the clearance at its start are: collision.ClearanceGrid). The next round starts
+        # near the clearance at its start are: clearance_grid.ClearanceGrid). The next round starts
         # inside, so those pairs are constrained there; if that round too ends deep inside, the
         # rounds start once more from the first round's start, with every pair hit so far
         # constrained wherever it is. Robustness seed 27 case00 (UR5 2.95 kg at 5.9 s), m = 31,

@@ -13,7 +13,8 @@ import yaml
 from altplan.cli import main
 from altplan.study import build_robot, load_study
 from fk_clearance import WorldHulls, box_corners, separation
-from motion.collision import ClearanceGrid, check, minima, robot_scene
+from motion.clearance_grid import ClearanceGrid
+from motion.collision import check, minima, robot_scene
 from motion.sampled_distances import sampled_distances
 from motion.trajectory import SplineMotion
 
