@@ -219,6 +219,14 @@ def summary(rows: list[dict]) -> list[str]:
         f"{k} {v} ({100 * v / n:.0f} %)" for k, v in counts.items() if v)
         + (f"; of the impossible, {apart} overlap one by one but stay apart together"
            if counts["impossible"] else "")]
+    # by robot: where the not found and impossible objectives are (seeds 29-31: UR10 and Panda)
+    by_robot = []
+    for robot in sorted({r["robot"] for r in rows}):
+        mine = [r.get(o, "error") for r in rows if r["robot"] == robot
+                for o in ("equalize", "shortest")]
+        by_robot.append(f"{robot} {len(mine) // 2} cases: " + ", ".join(
+            f"{k} {mine.count(k)}" for k in counts if mine.count(k)))
+    lines.append("by robot: " + "; ".join(by_robot))
     if fr.size:
         lines.append(f"shortest found: bound fraction median {100 * np.median(fr):.0f} %, "
                      f"10th percentile {100 * np.percentile(fr, 10):.0f} % ({fr.size} cases)")
