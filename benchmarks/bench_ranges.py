@@ -25,6 +25,7 @@ importlib.import_module("_first")  # first, before numpy: altplan's process sett
 
 import motion.ranges as ranges  # noqa: E402
 from altplan.tasks import design_case  # noqa: E402
+from motion.modes import _found  # noqa: E402
 from record import recorded  # noqa: E402
 
 
@@ -58,12 +59,12 @@ def main(argv=None) -> None:
             wall = time.perf_counter() - t0
             by_m = defaultdict(lambda: [0, 0, 0.0])
             for m, j, sense, af, it, s in searches:
-                print(f"  m = {m:2d} joint {j} {'max' if sense > 0 else 'min'} (range now AF {af:.4g}) "
-                      f"{it:4d} iterations {s:6.1f} s")
+                print(f"  m = {m:2d} joint {j} {'max' if sense > 0 else 'min'} "
+                      f"(range now AF {af:.4g}) {it:4d} iterations {s:6.1f} s")
                 by_m[m][0] += 1
                 by_m[m][1] += it
                 by_m[m][2] += s
-            found = {k: bool(c.converged_equal and c.feasible) for k, c in d.cases.items()}
+            found = {k: _found(c) for k, c in d.cases.items()}
             print(f"{Path(path).name} at {t_f} s: {wall:.0f} s in all, found {found}; "
                   + "; ".join(f"m = {m}: {n} searches, {it} iterations, {s:.1f} s"
                               for m, (n, it, s) in sorted(by_m.items())))

@@ -25,7 +25,8 @@ ACTIVE_FRACTION = 0.99  # a limit is "active" from 99 % of its bound (docs/resul
 
 @dataclass(frozen=True)
 class Measured:
-    """One motion's per-joint measurements at 1 ms and their bounds (motion.verification.verify)."""
+    """One motion's per-joint measurements at 1 ms and their bounds
+    (motion.verification.verify)."""
 
     tau_ratio: np.ndarray  # peak |tau| / tau_max
     allowed_ratio: np.ndarray  # the torque margin

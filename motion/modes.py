@@ -1,6 +1,7 @@
 """What a design holds: its test modes, the routes tried to them, and the tests a mode is kept
-by (found, its common level; one objective's mode standing in for the other's), shared by :mod:`motion.testmode` (the routes of one m),
-:mod:`motion.control_points` (the auto-m ladder) and :mod:`altplan` (results, tasks)."""
+by (found, its common level; one objective's mode standing in for the other's), shared by
+:mod:`motion.testmode` (the routes of one m), :mod:`motion.control_points` (the auto-m ladder)
+and :mod:`altplan` (results, tasks)."""
 
 from __future__ import annotations
 

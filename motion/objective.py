@@ -37,8 +37,8 @@ from .trajectory import peak_windows
 # Paired on five found cases of robustness seed 30 (old and new side by side, 2 cores): see
 # docs/benchmarks.md.
 SETTLE_REL = VIOLATION_TOLERANCE
-# The clearance rows' own (m): ten times the 1 ms check's slack (motion.verification.CLEARANCE_SLACK_M);
-# a deficit the 1 ms check finds is added to the clearance in the next correction round.
+# The clearance rows' own (m): ten times the 1 ms check's slack
+# (motion.verification.CLEARANCE_SLACK_M); a deficit the 1 ms check finds is added to the clearance in the next correction round.
 SETTLE_CLEARANCE_M = 1e-5
 
 

@@ -69,8 +69,8 @@ class Problem:
         return motion.knot_grid_dt(dt) if self.knot_grid else dt
 
     def check(self) -> dict:
-        """The keyword arguments of :func:`motion.verification.verify` for these safeguards (no Drake
-        comparison: the designs run it once on what they return)."""
+        """The keyword arguments of :func:`motion.verification.verify` for these safeguards (no
+        Drake comparison: the designs run it once on what they return)."""
         return dict(torque_margin=np.asarray(self.safeguards.torque_margin, float)
                     * np.ones(self.robot.dof),
                     torque_rate_max_Nm_s=self.safeguards.torque_rate_max_Nm_s,

@@ -1,8 +1,8 @@
 """Optimized test motions: convergence, equal accelerated test times, limits at 1 ms, Drake.
 
 Every claim the solver makes about a result is re-checked here independently of
-``motion.verification.verify``: the motion is re-sampled at 1 ms with ``SplineMotion.sample``, torques
-come from Drake (``DrakeInverseDynamics``, the authority) and AFs from Eq. (10) of
+``motion.verification.verify``: the motion is re-sampled at 1 ms with ``SplineMotion.sample``,
+torques come from Drake (``DrakeInverseDynamics``, the authority) and AFs from Eq. (10) of
 ``reliability.acceleration``. Tolerance 0.1 % (the paper's Table 7 CV, and verify's tolerance).
 
 Budget: the paper robot's ``equalize`` at t_f = 2 s costs ~0.2 s; the ``shortest`` design at
