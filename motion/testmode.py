@@ -130,7 +130,7 @@ def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0,
     (no band can bring such joints together: the planar arm with a 100x elbow gearbox ran three
     band routes for nothing). Returns the (name, result) routes and the relaxations' solver
     results (work counters)."""
-    load = LoadModel(p.robot, motion, p.grid(motion))
+    load = p.load(motion)
     T_n = p.T_n_h
     relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=p.relaxation_maxiter,
                             stall=p.stall_iterations))
