@@ -15,10 +15,11 @@ def smooth_abs(v, eps):
     its torque is high puts the AF on the kink of ``|omega|``, and the minimisers of an AF go
     there. Robustness seed 33 case02 (UR10, 6.4 kg, 2.9 s), the band of
     :func:`motion.ranges.closest` from the uniform motion: at m = 17 its end had three joints at
-    rest on 1e-10 rad/s, where d log AF / dx was off by up to 12 % of the central difference;
-    at m = 59 SLSQP's band ran 500 iterations to its limit, 1.93x apart, and with
-    ``eps = 1e-3`` of each joint's speed limit converged in 889 (1.80x apart); at m = 31 it
-    converged in 438 iterations, 23 s, against 939, 65 s (benchmarks.md)."""
+    rest on 1e-10 rad/s, where d log AF / dx was off by up to 12 % of the central difference.
+    With ``eps = 1e-3`` of each joint's speed limit, that band at m = 31 on seed 33's UR10 cases
+    02, 06, 11 and 14: converged in 343, 370, 427 and 476 iterations (3.63x, 74.1x, 2.79x,
+    12.1x apart), against 939, 1315 (converged) and 500, 500 (the limit, not converged) with
+    the exact ``|omega|`` (benchmarks.md)."""
     if eps is None:
         return np.abs(v), np.sign(v)
     v2, e2 = v * v, eps * eps

@@ -30,7 +30,6 @@ from .problem import Problem
 from .relaxations import Band, MaxMin, Spread
 from .ranges import PERTURBED_STARTS, JointRanges, perturbed_starts, reachable
 from .robot import Robot
-from .load import LoadModel
 # Design and Route live in motion.modes; importing them here also keeps the partial results of
 # earlier runs (pickled as motion.testmode.Design) loadable by --resume
 from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals, distinct, stand_ins
