@@ -58,8 +58,9 @@ def problem(study: Study) -> Problem:
     every solve once its iterates stopped moving (``STALL_ITERATIONS``), every equal-life solve
     once its joints came no closer (``PROGRESS_ITERATIONS``), and the relaxations that rank the
     starts of Shortest's routes at ``RELAXATION_ITERATIONS``, its solve grids put a sample
-    on every knot (``knot_grid``) and its solves smooth ``|omega|`` (``SPEED_SMOOTHING``). A study that fixes m (the paper's) runs its solves to SLSQP's
-    own test on its own grid."""
+    on every knot (``knot_grid``) and its solves smooth ``|omega|`` (``SPEED_SMOOTHING``). A
+    study that fixes m (the paper's) runs its solves to SLSQP's own test on its own grid, with
+    the exact ``|omega|``."""
     budgets = dict(settle_iterations=SETTLE_ITERATIONS, stall_iterations=STALL_ITERATIONS,
                    progress_iterations=PROGRESS_ITERATIONS,
                    relaxation_maxiter=RELAXATION_ITERATIONS, knot_grid=True,

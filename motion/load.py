@@ -6,9 +6,9 @@ per sample. AFs follow Eq. (10) on the same samples (trapezoidal rule, see
 :mod:`reliability.acceleration`); their gradient is the exact derivative of that sum.
 With ``af_dt_s`` the AFs are taken on that finer grid instead, from the same samples' dynamics
 (:mod:`motion.quadrature`); the torques stay the solve grid's. With ``speed_eps_rad_s`` the
-``|omega|`` of Eqs. (8)-(10) is smoothed to ``sqrt(omega^2 + eps^2) - eps`` (:func:`smooth_abs`)
-in the solve's AFs and speed integrals; the 1 ms verification keeps the exact ``|omega|``. The last few evaluations are
-cached: SLSQP asks for objective, constraints and their Jacobians at the same x separately.
+``|omega|`` of Eqs. (8)-(10) is smoothed to ``omega^2 / sqrt(omega^2 + eps^2)``
+(:func:`motion.smoothing.smooth_abs`) in the solve's AFs and speed integrals; the 1 ms
+verification keeps the exact ``|omega|``. The last few evaluations are cached: SLSQP asks for objective, constraints and their Jacobians at the same x separately.
 """
 
 from __future__ import annotations

@@ -8,8 +8,9 @@ import numpy as np
 def smooth_abs(v, eps):
     """``(|v|, d|v|/dv)``, or with ``eps`` (per joint, broadcast over the time axis) the smooth
     ``v^2 / sqrt(v^2 + eps^2)`` and its derivative: zero at rest, below ``|v|`` by at most
-    ``0.31 eps`` (at ``|v| ~ 0.8 eps``) and by ``eps^2 / (2 |v|)`` at speed. (``sqrt(v^2 + eps^2) -
-    eps`` is ``eps`` below ``|v|`` at every speed: 2 % of a slow joint's AF on the paper robot.)
+    ``0.31 eps`` (at ``|v| ~ 0.8 eps``) and by ``eps^2 / (2 |v|)`` at speed.
+    (``sqrt(v^2 + eps^2) - eps`` is ``eps`` below ``|v|`` at every speed: 2 % of a slow
+    joint's AF on the paper robot.)
 
     Why: a joint that rests (``omega = 0`` over part of the cycle, control points equal) while
     its torque is high puts the AF on the kink of ``|omega|``, and the minimisers of an AF go
