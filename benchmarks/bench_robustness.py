@@ -314,7 +314,10 @@ def main(argv=None) -> int:
                   + (f", {100 * row['bound_fraction']:.0f} % of bound"
                      if row.get("bound_fraction") is not None else "")
                   + (f", joints {row['shortest_apart']:.3g}x apart together"
-                     if row.get("shortest_apart") is not None else "")
+                     if row.get("shortest_apart") is not None
+                     and np.isfinite(row["shortest_apart"]) else
+                     ", no motion within every limit met" if row.get("shortest_apart")
+                     is not None else "")
                   + f"), {row['wall_s']:.0f} s" + (f" ERROR {row['error']}" if "error" in row
                                                    else ""), flush=True)
     lines = summary(rows) + ([] if a.finished else
