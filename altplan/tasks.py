@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from motion.control_points import (AUTO_CONTROL_POINTS, PROGRESS_ITERATIONS,
-                                   RELAXATION_ITERATIONS, SETTLE_ITERATIONS, SPEED_SMOOTHING,
-                                   STALL_ITERATIONS, design_auto, ladder_motion)
+                                   RELAXATION_ITERATIONS, SETTLE_ITERATIONS, STALL_ITERATIONS,
+                                   design_auto, ladder_motion)
 from motion.objective import Safeguards
 from motion.problem import Problem
 from motion.ranges import JointRanges, reach_joint, witnessed
@@ -57,14 +57,12 @@ def problem(study: Study) -> Problem:
     auto-m study's Shortest solves stop once their level settled (``SETTLE_ITERATIONS``) and
     every solve once its iterates stopped moving (``STALL_ITERATIONS``), every equal-life solve
     once its joints came no closer (``PROGRESS_ITERATIONS``), and the relaxations that rank the
-    starts of Shortest's routes at ``RELAXATION_ITERATIONS``, its solve grids put a sample
-    on every knot (``knot_grid``) and its solves smooth ``|omega|`` (``SPEED_SMOOTHING``). A
-    study that fixes m (the paper's) runs its solves to SLSQP's own test on its own grid, with
-    the exact ``|omega|``."""
+    starts of Shortest's routes at ``RELAXATION_ITERATIONS``, and its solve grids put a sample
+    on every knot (``knot_grid``). A study that fixes m (the paper's) runs its solves to SLSQP's
+    own test on its own grid."""
     budgets = dict(settle_iterations=SETTLE_ITERATIONS, stall_iterations=STALL_ITERATIONS,
                    progress_iterations=PROGRESS_ITERATIONS,
-                   relaxation_maxiter=RELAXATION_ITERATIONS, knot_grid=True,
-                   speed_smoothing=SPEED_SMOOTHING)
+                   relaxation_maxiter=RELAXATION_ITERATIONS, knot_grid=True)
     auto = AUTO in study.motion.control_points_list()
     return Problem(build_robot(study), zero_failure_hours(study), safeguards(study),
                    study.motion.dt_s, **(budgets if auto else {}))

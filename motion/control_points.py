@@ -82,10 +82,6 @@ PROGRESS_ITERATIONS = 60
 # others (the same 3 starts kept in 6 cases, ranked otherwise in 4 of them). At 40 case03's level
 # came out 4.8 % lower.
 RELAXATION_ITERATIONS = 80
-# An auto-m case's solves take |omega| smoothed by this fraction of each joint's speed limit
-# (motion.smoothing.smooth_abs: the AF's kink where a joint rests, where the minimisers of an AF
-# go). Measured on robustness seed 33's cases (docs/benchmarks.md).
-SPEED_SMOOTHING = 1e-3
 # From the last m on, every solve takes its AFs on this grid from the solve grid's dynamics
 # (motion.quadrature). There the 10 ms grid's AFs are 1-2 % off the 1 ms check, more than the
 # correction rounds fold in: robustness seed 19 case00 (UR10, 9.41 kg, 1.7 s) at m = 31, the

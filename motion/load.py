@@ -5,10 +5,8 @@ forward-mode tangents, and chains ``dtau/dx = dtau/dq B + dtau/dqd B' + dtau/dqd
 per sample. AFs follow Eq. (10) on the same samples (trapezoidal rule, see
 :mod:`reliability.acceleration`); their gradient is the exact derivative of that sum.
 With ``af_dt_s`` the AFs are taken on that finer grid instead, from the same samples' dynamics
-(:mod:`motion.quadrature`); the torques stay the solve grid's. With ``speed_eps_rad_s`` the
-``|omega|`` of Eqs. (8)-(10) is smoothed to ``omega^2 / sqrt(omega^2 + eps^2)``
-(:func:`motion.smoothing.smooth_abs`) in the solve's AFs and speed integrals; the 1 ms
-verification keeps the exact ``|omega|``. The last few evaluations are cached: SLSQP asks for objective, constraints and their Jacobians at the same x separately.
+(:mod:`motion.quadrature`); the torques stay the solve grid's. The last few evaluations are
+cached: SLSQP asks for objective, constraints and their Jacobians at the same x separately.
 """
 
 from __future__ import annotations
@@ -23,7 +21,6 @@ from reliability.acceleration import acceleration_factor, trapezoid_weights
 from .pin_dynamics import PinocchioDynamics
 from .quadrature import FineAF
 from .robot import Robot
-from .smoothing import smooth_abs
 from .trajectory import SplineMotion
 
 
@@ -42,7 +39,7 @@ class LoadModel:
     """Torques and AFs of the spline motion ``motion`` on ``robot`` sampled every ``dt_s``."""
 
     def __init__(self, robot: Robot, motion: SplineMotion, dt_s: float, cache_size: int = 4,
-                 af_dt_s: float | None = None, speed_eps_rad_s=None):
+                 af_dt_s: float | None = None):
         self.robot = robot
         self.motion = motion
         self.dt_s = float(dt_s)
@@ -58,13 +55,10 @@ class LoadModel:
         alpha = robot.alpha
         self.alpha = alpha
         self.af_scale = 1.0 / (motion.t_f_s * robot.tau_rate_Nm ** alpha * robot.speed_rate_rad_s)
-        # |omega| smoothed per joint (smooth_abs); None: exact, the paper's
-        self.eps = None if speed_eps_rad_s is None else \
-            (np.asarray(speed_eps_rad_s, float) * np.ones(motion.n))[:, None]
         # AFs on this finer grid from the solve grid's dynamics (motion.quadrature); None: on
         # the solve grid itself (the paper's sum)
         self.fine = None if af_dt_s is None or af_dt_s >= self.dt_s else FineAF(
-            motion, self.t_s, self.B_free, alpha, self.af_scale, af_dt_s, self.eps)
+            motion, self.t_s, self.B_free, alpha, self.af_scale, af_dt_s)
         self._cache: OrderedDict[bytes, LoadEval] = OrderedDict()
         self._cache_size = cache_size
 
@@ -73,9 +67,6 @@ class LoadModel:
         return [P @ self.B[d].T for d in range(3)]  # q, qd, qdd (N, K)
 
     def acceleration_factors(self, qd, tau) -> np.ndarray:
-        if self.eps is not None:
-            return (smooth_abs(qd, self.eps)[0] * np.abs(tau) ** self.alpha[:, None]) @ self.w \
-                * self.af_scale
         return acceleration_factor(qd, tau, self.alpha, self.robot.tau_rate_Nm,
                                    self.robot.speed_rate_rad_s, self.dt_s)
 
@@ -84,12 +75,11 @@ class LoadModel:
 
         Floored at 1e-300 so that a joint at rest has a finite log.
         """
-        speed, slope = smooth_abs(e.qd_rad_s, self.eps)
-        S1 = np.maximum(speed @ self.w, 1e-300)
+        S1 = np.maximum(np.abs(e.qd_rad_s) @ self.w, 1e-300)
         if not grad:
             return S1, None
         n, nf = self.motion.n, self.motion.n_free
-        own = (self.w * slope) @ self.B_free[1]  # (N, nf)
+        own = (self.w * np.sign(e.qd_rad_s)) @ self.B_free[1]  # (N, nf)
         dS1 = np.zeros((n, n * nf))
         for i in range(n):
             dS1[i, i * nf:(i + 1) * nf] = own[i]
@@ -139,9 +129,8 @@ class LoadModel:
         a = self.alpha[:, None]
         abs_tau = np.abs(tau)
         # d/dx of sum_k w |qd| |tau|^alpha: speed term (own joint only) + torque term
-        speed, slope = smooth_abs(qd, self.eps)
-        g_tau = self.w * speed * a * abs_tau ** (a - 1) * np.sign(tau)  # (N, K)
-        g_qd = self.w * slope * abs_tau ** a  # (N, K)
+        g_tau = self.w * np.abs(qd) * a * abs_tau ** (a - 1) * np.sign(tau)  # (N, K)
+        g_qd = self.w * np.sign(qd) * abs_tau ** a  # (N, K)
         daf = np.einsum("ik,ikx->ix", g_tau, dtau_dx)
         own = g_qd @ self.B_free[1]  # (N, nf)
         for i in range(n):

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .load import LoadModel
 from .objective import Safeguards
 from .robot import Robot
 from .solver import CaseResult, optimize
@@ -48,9 +47,6 @@ class Problem:
     # fraction of a knot span (SplineMotion.knot_grid_dt); False: the study's step as it is,
     # the paper's
     knot_grid: bool = False
-    # the solves' |omega| smoothed by this fraction of each joint's speed limit
-    # (motion.smoothing.smooth_abs); 0: exact, the paper's
-    speed_smoothing: float = 0.0
 
     def __post_init__(self):
         T = np.asarray(self.T_n_h, dtype=float) * np.ones(self.robot.dof)
@@ -65,19 +61,7 @@ class Problem:
         kw.setdefault("stall", self.stall_iterations)
         kw.setdefault("progress", self.progress_iterations)
         kw.setdefault("af_dt_s", self.af_dt_s)
-        kw.setdefault("speed_eps_rad_s", self.speed_eps_rad_s)
         return optimize(self.robot, motion, stages, self.T_n_h, self.safeguards, **kw)
-
-    @property
-    def speed_eps_rad_s(self) -> np.ndarray | None:
-        """Per joint, the ``eps`` of :func:`motion.smoothing.smooth_abs` (None: exact)."""
-        return self.speed_smoothing * self.robot.qd_max_rad_s if self.speed_smoothing else None
-
-    def load(self, motion: SplineMotion) -> LoadModel:
-        """The load model a solve of ``motion`` on this problem's grid uses (no finer AF grid:
-        the relaxations that rank routes, :func:`motion.testmode._maxmin_routes`)."""
-        return LoadModel(self.robot, motion, self.grid(motion),
-                         speed_eps_rad_s=self.speed_eps_rad_s)
 
     def grid(self, motion: SplineMotion, dt_s: float | None = None) -> float:
         """The step of a solve grid of ``motion`` asked at ``dt_s`` (None: the study's)."""

@@ -29,7 +29,6 @@ from scipy import sparse
 
 from reliability.acceleration import damage_rate, trapezoid_weights
 
-from .smoothing import smooth_abs
 from .trajectory import SplineMotion
 
 
@@ -58,9 +57,8 @@ class FineAF:
     """Eq. (10) on the fine grid ``dt_s`` of ``motion`` from the dynamics on ``t_grid``."""
 
     def __init__(self, motion: SplineMotion, t_grid: np.ndarray, B_free_grid: np.ndarray,
-                 alpha: np.ndarray, af_scale: np.ndarray, dt_s: float, eps=None):
+                 alpha: np.ndarray, af_scale: np.ndarray, dt_s: float):
         self.motion, self.alpha, self.af_scale = motion, alpha, af_scale
-        self.eps = eps  # |omega| smoothed (motion.smoothing.smooth_abs); None: exact
         self.t_s = motion.time_grid(dt_s)
         self.C = catmull_rom(t_grid, self.t_s)
         m = motion.m
@@ -85,9 +83,6 @@ class FineAF:
         return qd_f, tau_f, M_f
 
     def af(self, qd_f, tau_f) -> np.ndarray:
-        if self.eps is not None:
-            return (smooth_abs(qd_f, self.eps)[0] * np.abs(tau_f) ** self.alpha[:, None]) \
-                @ self.w * self.af_scale
         return damage_rate(qd_f, tau_f, self.alpha) @ self.w * self.af_scale
 
     def af_gradient(self, qd_f, tau_f, M_f, dtau_dx_g) -> np.ndarray:
@@ -96,9 +91,8 @@ class FineAF:
         a = self.alpha[:, None]
         abs_tau = np.abs(tau_f)
         p = abs_tau ** (a - 1)  # one power for both terms: |tau|^a = p |tau|
-        speed, slope = smooth_abs(qd_f, self.eps)
-        g_tau = (self.w * a) * speed * p * np.sign(tau_f)  # (N, F)
-        g_qd = self.w * slope * (p * abs_tau)
+        g_tau = (self.w * a) * np.abs(qd_f) * p * np.sign(tau_f)  # (N, F)
+        g_qd = self.w * np.sign(qd_f) * (p * abs_tau)
         daf = np.einsum("ik,ikx->ix", (self.C.T @ g_tau.T).T, dtau_dx_g)  # C tau_g
         # (C M_g)(qdd_f - C qdd_g): joint j's own control points move its qdd
         A = (g_tau.T[:, :, None] * M_f).reshape(-1, n * n)  # (F, N N): g_if M_f,ij

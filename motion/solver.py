@@ -81,8 +81,7 @@ CLEARANCE_MISS_MAX_M = 0.01
 def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, dt_s: float,
              x0=None, maxiter: int = MAXITER, max_rounds: int = 4, check_dt_s: float = 1e-3,
              verify_drake: bool = True, af_initial=None, settle: int = 0,
-             stall: int = 0, progress: int = 0, af_dt_s: float | None = None,
-             speed_eps_rad_s=None) -> CaseResult:
+             stall: int = 0, progress: int = 0, af_dt_s: float | None = None) -> CaseResult:
     """Solve ``stages`` in turn (each warm-starts the next), verify at 1 ms, correct, repeat.
 
     The 10 ms grid (the paper's) misses torque peaks between samples and integrates Eq. (10)
@@ -93,10 +92,8 @@ def optimize(robot: Robot, motion: SplineMotion, stages, T_n_h, safeguards, *, d
     settle them. The result is named after the last stage. ``settle``, ``stall``,
     ``progress``: see :func:`solve`. ``af_dt_s``: the solve's AFs on that finer grid from the
     solve grid's dynamics (:mod:`motion.quadrature`), so that a solve ends equal at 1 ms too.
-    ``speed_eps_rad_s``: the solve's ``|omega|`` smoothed (:func:`motion.smoothing.smooth_abs`);
-    the 1 ms check and its ratios use the exact one.
     """
-    load = LoadModel(robot, motion, dt_s, af_dt_s=af_dt_s, speed_eps_rad_s=speed_eps_rad_s)
+    load = LoadModel(robot, motion, dt_s, af_dt_s=af_dt_s)
     T_n = np.asarray(T_n_h, dtype=float) * np.ones(motion.n)
     x = motion.initial_x() if x0 is None else np.asarray(x0, float)
     margin = np.asarray(safeguards.torque_margin, float) * np.ones(motion.n)

@@ -30,6 +30,7 @@ from .problem import Problem
 from .relaxations import Band, MaxMin, Spread
 from .ranges import PERTURBED_STARTS, JointRanges, perturbed_starts, reachable
 from .robot import Robot
+from .load import LoadModel
 # Design and Route live in motion.modes; importing them here also keeps the partial results of
 # earlier runs (pickled as motion.testmode.Design) loadable by --resume
 from .modes import FINISH_CV, Design, Route, _found, _level, _with_totals, distinct, stand_ins
@@ -129,7 +130,7 @@ def _maxmin_routes(p: Problem, motion, starts, kw, floor: float = 0.0,
     (no band can bring such joints together: the planar arm with a 100x elbow gearbox ran three
     band routes for nothing). Returns the (name, result) routes and the relaxations' solver
     results (work counters)."""
-    load = p.load(motion)
+    load = LoadModel(p.robot, motion, p.grid(motion))
     T_n = p.T_n_h
     relaxed = [(name, solve(MaxMin(load, T_n, p.safeguards), x0, maxiter=p.relaxation_maxiter,
                             stall=p.stall_iterations))
