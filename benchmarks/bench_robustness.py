@@ -202,6 +202,16 @@ def _row(row: dict, out: Path, proc) -> dict:
     return row
 
 
+def _together(ratio) -> str:
+    """The console line's words for how close the joints came together (None: not searched;
+    inf: no motion within every limit was met)."""
+    if ratio is None:
+        return ""
+    if not np.isfinite(ratio):
+        return ", no motion within every limit met"
+    return f", joints {ratio:.3g}x apart together"
+
+
 def summary(rows: list[dict]) -> list[str]:
     if not rows:  # --finished before any case finished
         return ["0 cases finished"]
@@ -313,11 +323,7 @@ def main(argv=None) -> int:
                   f"{row.get('shortest', '-')} (m {row.get('shortest_m')}"
                   + (f", {100 * row['bound_fraction']:.0f} % of bound"
                      if row.get("bound_fraction") is not None else "")
-                  + (f", joints {row['shortest_apart']:.3g}x apart together"
-                     if row.get("shortest_apart") is not None
-                     and np.isfinite(row["shortest_apart"]) else
-                     ", no motion within every limit met" if row.get("shortest_apart")
-                     is not None else "")
+                  + _together(row.get("shortest_apart"))
                   + f"), {row['wall_s']:.0f} s" + (f" ERROR {row['error']}" if "error" in row
                                                    else ""), flush=True)
     lines = summary(rows) + ([] if a.finished else

@@ -38,7 +38,8 @@ from .trajectory import peak_windows
 # docs/benchmarks.md.
 SETTLE_REL = VIOLATION_TOLERANCE
 # The clearance rows' own (m): ten times the 1 ms check's slack
-# (motion.verification.CLEARANCE_SLACK_M); a deficit the 1 ms check finds is added to the clearance in the next correction round.
+# (motion.verification.CLEARANCE_SLACK_M); a deficit the 1 ms check finds is added to the
+# clearance in the next correction round.
 SETTLE_CLEARANCE_M = 1e-5
 
 

@@ -346,9 +346,9 @@ def improve_from(p: Problem, motion: SplineMotion, d: Design,
 def range_starts(motion: SplineMotion, d: Design) -> list[np.ndarray]:
     """The motions the ranges of a design start from: the start motion and its test modes,
     each once (a shortest case may be the equalize mode:
-    :func:`motion.modes.equalize_as_shortest`); and
-    the uniform motion too when the auto-m ladder started the routes elsewhere (outside a
-    limit, it is still a start for the extremes: ``SplineMotion.start_carried_from_m``)."""
+    :func:`motion.modes.equalize_as_shortest`); and the uniform motion too when the auto-m
+    ladder started the routes elsewhere (outside a limit, it is still a start for the
+    extremes: ``SplineMotion.start_carried_from_m``)."""
     own = [motion.uniform_x()] if getattr(motion, "start_carried_from_m", None) else []
     return distinct([motion.initial_x()] + own + [c.x for c in d.cases.values() if c.feasible])
 
