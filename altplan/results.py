@@ -9,8 +9,10 @@ The CLI and the report only print what this module decides (docs/results.md).
   got below a level that another could not reach, from several starts per joint; or they
   overlap one by one but not together: the narrowest band of all joints' levels found (auto m,
   :func:`motion.ranges.closest`) stayed :data:`motion.ranges.APART` or more apart, converged at
-  the finest m tried (with the joint behind refined, :mod:`motion.refine`). (Both are local
-  optima: a motion the search missed could make a case possible.)
+  the finest m tried (with the joint behind refined, :mod:`motion.refine`); or no motion found
+  holds every joint at once below APART times the level the weakest joint reaches at best
+  alone (the ceiling, :func:`motion.ranges.ceiling`). (All are local optima: a motion the
+  search missed could make a case possible.)
 * ``"not found"``: they overlap (or were not computed, or a joint found no feasible motion at
   all), and the solver did not get there; also when the fast path and Drake disagree.
 """
@@ -76,6 +78,12 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
                 f"load {names[j_hi]}: a payload with inertia about its axis, or a CoM offset "
                 f"from it, raises its AF with less load on the other joints ({DESIGN_IT})",
                 "other start and end poses, another cycle time"]
+        if ranges.held_apart(T_n):
+            return IMPOSSIBLE, _held_reason(ranges, T_n, names, j_hi), [
+                f"load {names[j_hi]}: a payload with inertia about its axis, or a CoM offset "
+                f"from it, raises its AF with less load on the other joints ({DESIGN_IT})",
+                "other start and end poses (shorter strokes, poses where gravity loads the "
+                "other joints less), another cycle time"]
         reason = (f"the reachable ranges found overlap (up to a level set by {names[j_hi]}, "
                   f"AF {ranges.hi[j_hi]:.3g} at best), but no route reached equal life: ")
         if ranges.closest_starts:
@@ -108,6 +116,19 @@ def _carried_words(ranges: JointRanges) -> str:
     """How ranges carried up from a lower m were searched (motion.verdict)."""
     m = getattr(ranges, "coarse_m", None)
     return "" if m is None else f", at m = {m} and then from their extremes"
+
+
+def _held_reason(ranges: JointRanges, T_n, names, j_hi: int) -> str:
+    """Why joints whose ranges overlap one by one cannot meet: the lowest ceiling found."""
+    top = int(np.argmax(np.asarray(ranges.ceiling_af) / T_n))
+    bound = ranges.level_bound(T_n)[0]
+    return (f"each joint's reachable range overlaps the others' (up to a level set by "
+            f"{names[j_hi]}, AF {ranges.hi[j_hi]:.3g} at best alone), but not held together: "
+            f"from {ranges.ceiling_starts} starts no motion found within every limit holds "
+            f"every joint below {names[top]}'s AF {ranges.ceiling_af[top]:.3g}, "
+            f"{ranges.ceiling_level / bound:.3g}x the level {names[j_hi]} reaches at best "
+            f"(equal life needs every joint at one level; {APART:g}x or more counts as "
+            f"impossible)")
 
 
 def _apart_reason(ranges: JointRanges, T_n, names, j_hi: int) -> str:
@@ -232,6 +253,10 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
         else {"ratio": design.ranges.closest_ratio, "af": design.ranges.closest_af,
               "starts": design.ranges.closest_starts,
               "converged": design.ranges.closest_converged, "apart": design.ranges.apart()},
+        "ceiling_together": None if design.ranges is None or not design.ranges.ceiling_starts
+        else {"level_per_h": design.ranges.ceiling_level, "af": design.ranges.ceiling_af,
+              "starts": design.ranges.ceiling_starts,
+              "held_apart": design.ranges.held_apart(c.T_n_h)},
         "ranges_solves": None if design.ranges is None else design.ranges.solves,
         "ranges_wall_s": None if design.ranges is None else round(design.ranges.wall_s, 3),
         "ranges_routes_wall_s": round(design.ranges_routes_wall_s, 3),

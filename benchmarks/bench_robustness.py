@@ -183,6 +183,12 @@ def _row(row: dict, out: Path, proc) -> dict:
         together = c.get("closest_together") or {}
         row[f"{c['objective']}_apart"] = together.get("ratio")  # searched together: how far
         row[f"{c['objective']}_apart_decides"] = bool(together.get("apart"))
+        # the ceiling (how low every joint was held at once) over the bound, and whether it
+        # decided the case
+        held = c.get("ceiling_together") or {}
+        if held and c.get("bound"):
+            row[f"{c['objective']}_ceiling"] = held["level_per_h"] / c["bound"]["level_per_h"]
+        row[f"{c['objective']}_held_apart"] = bool(held.get("held_apart"))
         if c["objective"] == "shortest":
             row["bound_fraction"] = c["bound_fraction"]
     first = doc["cases"][0] if doc["cases"] else {}
@@ -223,12 +229,13 @@ def summary(rows: list[dict]) -> list[str]:
     ms = [r.get("shortest_m") for r in rows if r.get("shortest") == "found"]
     # impossible because the joints searched together stayed apart (ranges overlapping one by
     # one), told apart from ranges that do not overlap at all
-    apart = sum(1 for r in rows for o in ("equalize", "shortest")
-                if r.get(o) == "impossible" and r.get(f"{o}_apart_decides"))
+    apart, held = (sum(1 for r in rows for o in ("equalize", "shortest")
+                       if r.get(o) == "impossible" and r.get(f"{o}_{k}"))
+                   for k in ("apart_decides", "held_apart"))
     lines = [f"{len(rows)} cases x 2 objectives = {n}: " + ", ".join(
         f"{k} {v} ({100 * v / n:.0f} %)" for k, v in counts.items() if v)
-        + (f"; of the impossible, {apart} overlap one by one but stay apart together"
-           if counts["impossible"] else "")]
+        + (f"; of the impossible, {apart} overlap one by one but stay apart together, {held} "
+           "cannot be held down together" if counts["impossible"] else "")]
     # by robot: where the not found and impossible objectives are (seeds 29-31: UR10 and Panda)
     by_robot = []
     for robot in sorted({r["robot"] for r in rows}):
@@ -324,6 +331,8 @@ def main(argv=None) -> int:
                   + (f", {100 * row['bound_fraction']:.0f} % of bound"
                      if row.get("bound_fraction") is not None else "")
                   + _together(row.get("shortest_apart"))
+                  + (f", ceiling {row['shortest_ceiling']:.3g}x the bound"
+                     if row.get("shortest_ceiling") else "")
                   + f"), {row['wall_s']:.0f} s" + (f" ERROR {row['error']}" if "error" in row
                                                    else ""), flush=True)
     lines = summary(rows) + ([] if a.finished else

@@ -31,13 +31,13 @@ from dataclasses import dataclass, replace
 
 from . import climb as climbing
 from .problem import Problem
-from .ranges import APART, PERTURBED_STARTS, closest
+from .ranges import APART, PERTURBED_STARTS, ceiling, closest
 from .refine import REFINED_M, refine_behind
 from .solver import MAXITER
 from .modes import Design, _found, _level, stand_ins
 from .testmode import add_ranges, design, equalize_route, finish, improve_from, range_starts
 from .trajectory import SplineMotion
-from .verdict import decided_below, impossible_at, together_starts
+from .verdict import ceiling_starts, decided_below, impossible_at, together_starts
 
 AUTO_CONTROL_POINTS = (10, 17, 31)
 # A found case is designed (its ranges and their routes) at no higher m than this: Panda
@@ -306,8 +306,9 @@ def _final_ranges(p: Problem, mo: SplineMotion, d: Design, below, kw: dict) -> N
 
 
 def _motions(r) -> list:
-    """The motions of ranges ``r``: each joint's extremes and the closest motion together."""
-    return [x for x in r.lo_x + r.hi_x + [r.closest_x] if x is not None]
+    """The motions of ranges ``r``: each joint's extremes, the closest motion together and the
+    ceiling's."""
+    return [x for x in r.lo_x + r.hi_x + [r.closest_x, r.ceiling_x] if x is not None]
 
 
 def ladder_motion(p: Problem, motion: SplineMotion, m: int) -> SplineMotion:
@@ -370,12 +371,18 @@ def _equalize_from(p: Problem, mo, d: Design, prev: Design, coarse: SplineMotion
 
 
 def _together(p: Problem, mo: SplineMotion, d: Design) -> None:
-    """A case not found, after its ranges: how close the joints come to equal life together
-    (:func:`motion.ranges.closest`, from the start motion, the motion that maximises the
-    weakest joint and the modes shown), and, if they came within :data:`APART`, each objective
-    not found tried again from the closest motion (a band within 15 % gave the UR5 + 4 kg case a found
-    shortest mode at m = 17)."""
+    """A case not found, after its ranges: if they overlap, how low every joint can be held at
+    once (:func:`motion.ranges.ceiling`; held apart, the case is decided and nothing more is
+    searched); how close the joints come to equal life together (:func:`motion.ranges.closest`,
+    from the start motion, the motion that maximises the weakest joint and the modes shown),
+    and, if they came within :data:`APART`, each objective not found tried again from the
+    closest motion (a band within 15 % gave the UR5 + 4 kg case a found shortest mode at
+    m = 17)."""
     r = d.ranges
+    if r.overlap(p.T_n_h)[0]:
+        ceiling(p, mo, ceiling_starts(p, range_starts(mo, d), r), r)
+        if r.held_apart(p.T_n_h):  # decided: no motion found holds every joint that low
+            return
     closest(p, mo, together_starts(p, range_starts(mo, d), r), r)
     if r.closest_x is None or r.closest_ratio >= APART:  # converged or not: too far to polish
         return

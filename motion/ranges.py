@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .problem import Problem
-from .relaxations import Band, Reach
+from .relaxations import Band, MinMax, Reach
 from .robot import Robot
 from .solver import MAXITER
 from .trajectory import SplineMotion
@@ -75,6 +75,12 @@ class JointRanges:
     closest_x: np.ndarray | None = None
     closest_starts: int = 0
     closest_converged: bool = False
+    # how low every joint was held at once (:func:`ceiling`): the smallest max_i a_i (1 / h)
+    # of a motion within every limit, its AFs, and from how many starts it was searched
+    ceiling_level: float = np.inf
+    ceiling_af: list | None = None
+    ceiling_x: np.ndarray | None = None
+    ceiling_starts: int = 0
 
     def __setstate__(self, state) -> None:
         """Ranges pickled before the start counts (a run resumed across that change) count from
@@ -103,13 +109,23 @@ class JointRanges:
         self.iterations += case.solve.iterations
         self.wall_s += case.solve.wall_s
 
+    def lower_ceiling(self, x, af, T_n_h) -> None:
+        """Keep motion ``x`` (within every limit, AFs ``af``) as the ceiling's if its highest
+        level is below the ceiling so far."""
+        a = np.asarray(af, float) / np.asarray(T_n_h, float)
+        if np.all(np.isfinite(a)) and a.max() < self.ceiling_level:
+            self.ceiling_level = float(a.max())
+            self.ceiling_af, self.ceiling_x = list(map(float, af)), np.asarray(x, float)
+
     def met(self, x, v, T_n_h) -> None:
         """Motion ``x`` with verification ``v`` met by a search of the joints together: within
-        every limit, it widens every joint's range (as any motion does) and is kept as the
-        closest to equal life if its levels are nearer together than the closest so far."""
+        every limit, it widens every joint's range (as any motion does), may lower the ceiling,
+        and is kept as the closest to equal life if its levels are nearer together than the
+        closest so far."""
         if not v.feasible:
             return
         self.add(x, v.af)
+        self.lower_ceiling(x, v.af, T_n_h)
         a = np.asarray(v.af) / np.asarray(T_n_h, float)
         if np.all(a > 0) and a.max() / a.min() < self.closest_ratio:
             self.closest_ratio = float(a.max() / a.min())
@@ -141,6 +157,14 @@ class JointRanges:
         together. (A search stopped by its iteration limit may still have been closing in.)"""
         return (self.closest_af is not None and self.closest_converged
                 and self.closest_ratio >= APART)
+
+    def held_apart(self, T_n_h) -> bool:
+        """Whether the ranges overlap one by one but not held together: the ceiling was searched
+        (:func:`ceiling`) and no motion found holds every joint below :data:`APART` times the
+        bound, the level the weakest joint reaches at best alone. An equal-life motion at level
+        L holds every joint at L, no higher than the bound, so none was found to exist."""
+        return bool(self.ceiling_starts and np.all(np.isfinite(self.hi))
+                    and self.ceiling_level >= APART * self.level_bound(T_n_h)[0])
 
     def pairs(self) -> list[list[float]]:
         return [[float(a), float(b)] for a, b in zip(self.lo, self.hi)]
@@ -178,6 +202,7 @@ def witnessed(p: Problem, motion: SplineMotion, starts: list) -> JointRanges:
         v = p.verify(motion, x)
         if v.feasible:
             ranges.add(x, v.af)
+            ranges.lower_ceiling(x, v.af, p.T_n_h)
     return ranges
 
 
@@ -274,6 +299,10 @@ def merged(base: JointRanges | None, parts: list[JointRanges]) -> JointRanges:
             out.closest_ratio, out.closest_af, out.closest_x = (r.closest_ratio, r.closest_af,
                                                                 r.closest_x)
         out.closest_starts += r.closest_starts - base.closest_starts
+        if r.ceiling_level < out.ceiling_level:
+            out.ceiling_level, out.ceiling_af, out.ceiling_x = (r.ceiling_level, r.ceiling_af,
+                                                                r.ceiling_x)
+        out.ceiling_starts += r.ceiling_starts - base.ceiling_starts
         out.closest_converged |= r.closest_converged
         out.solves += r.solves - base.solves
         out.iterations += r.iterations - base.iterations
@@ -355,3 +384,23 @@ def closest(p: Problem, motion: SplineMotion, starts: list, ranges: JointRanges,
         case = p.optimize(motion, [Band], x0=x0, verify_drake=False, maxiter=maxiter)
         ranges.count(case)
         ranges.searched_together(case, p.T_n_h)
+
+
+def ceiling(p: Problem, motion: SplineMotion, starts: list, ranges: JointRanges, *,
+            maxiter: int = MAXITER) -> None:
+    """How low every joint can be held at once: :class:`MinMax` from each start, the lowest
+    verified result kept in ``ranges.ceiling_*`` (the starts count when within every limit).
+    Once the ceiling is below :data:`APART` times the bound it cannot show the joints held
+    apart (:meth:`JointRanges.held_apart`), so the searches stop there."""
+    if not np.all(np.isfinite(ranges.hi)):
+        return  # a joint with no motion within every limit: no bound to compare with
+    stop = APART * ranges.level_bound(p.T_n_h)[0]
+    for x0 in starts:
+        ranges.met(x0, p.verify(motion, x0), p.T_n_h)
+        if ranges.ceiling_level < stop:
+            return
+        case = p.optimize(motion, [MinMax.below(stop)], x0=x0, verify_drake=False,
+                          maxiter=maxiter)
+        ranges.count(case)
+        ranges.ceiling_starts += 1
+        ranges.met(case.x, case.verification, p.T_n_h)

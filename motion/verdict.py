@@ -23,6 +23,16 @@ without its design, its modes the lower m's, carried. Otherwise the last m's des
 before, and the carried extremes widen its ranges (case01's overlap is then the m = 17
 motions', and its minima need no search).
 
+If they overlap one by one, the ceiling is searched there (:func:`motion.ranges.ceiling`: how
+low every joint can be held at once); a ceiling :data:`motion.ranges.APART` or more above the
+bound is carried to the last m, where the bound and the ceiling are searched again from their
+carried motions, and if it still is the case is ``impossible`` there without its design, as
+above ("ranges held together do not overlap"). Measured on robustness seed 34's UR10 cases not
+found by 2ccc4eb (2026-12-25): at m = 17 from the uniform motion, case05 (5.37 kg 1.1 cm off the
+flange axis) 5.2x, case09 13x, case20 5.2x, case25 3.9x above their bounds, converged in
+470-1820 iterations (5-31 s), where those cases had run the m = 31 design and the m = 59
+refinement for 283-717 s each.
+
 Not done: deciding joints that overlap one by one but stay apart together the same way. Both
 such probes (seed 15 case01 and case03, 85x and 29x apart together at m = 17, converged) ran the
 band at m = 31 from the carried closest motion to its 500-iteration limit, 396 s and 371 s,
@@ -38,9 +48,11 @@ import numpy as np
 
 from .modes import Design, distinct
 from .problem import Problem
-from .ranges import JointRanges, _lazy, _Rounds, closest, reachable, witnessed
+from .ranges import JointRanges, _lazy, _Rounds, ceiling, closest, reachable, witnessed
 from .solver import drake_checked
 from .trajectory import SplineMotion
+
+HELD_APART = "ranges held together do not overlap"
 
 
 def carried(p: Problem, coarse: SplineMotion, fine: SplineMotion,
@@ -60,6 +72,10 @@ def carried(p: Problem, coarse: SplineMotion, fine: SplineMotion,
         x = fine.carry(coarse, ranges.closest_x)
         out.met(x, p.verify(fine, x), p.T_n_h)
         out.closest_starts = ranges.closest_starts
+    if ranges.ceiling_x is not None:
+        x = fine.carry(coarse, ranges.ceiling_x)
+        out.met(x, p.verify(fine, x), p.T_n_h)
+        out.ceiling_starts = ranges.ceiling_starts
     return out
 
 
@@ -96,11 +112,17 @@ def decided_below(p: Problem, coarse: SplineMotion, fine: SplineMotion,
         # widen every joint's range (robustness seed 2's UR10 case08: the elbow below its
         # searched minimum), and its figure is in results.json
         closest(p, coarse, together_starts(p, starts, r), r)
+    elif finite:  # overlapping one by one: can the joints be held that low at once?
+        ceiling(p, coarse, ceiling_starts(p, starts, r), r)
     up = carried(p, coarse, fine, r)
-    if not finite or r.overlap(p.T_n_h)[0]:
+    if not finite or (r.overlap(p.T_n_h)[0] and not r.held_apart(p.T_n_h)):
         # overlap: the last m's design decides; a joint with no motion within every limit:
         # that design may find one
         return r, up, None
+    if r.overlap(p.T_n_h)[0]:  # held apart: the bound and the ceiling searched again here
+        from_extremes(p, fine, up, minima=False)
+        ceiling(p, fine, distinct([up.ceiling_x]), up)
+        return r, up, (None if not up.held_apart(p.T_n_h) else HELD_APART)
     from_extremes(p, fine, up)
     return r, up, (None if up.overlap(p.T_n_h)[0] else "ranges do not overlap")
 
@@ -113,6 +135,13 @@ def impossible_at(p: Problem, d: Design, coarse: SplineMotion, fine: SplineMotio
         x = fine.carry(coarse, c.x)
         cases[name] = drake_checked(p.robot, fine, replace(c, x=x, verification=p.verify(fine, x)))
     return replace(d, cases=cases, ranges=ranges, unfinished=None)
+
+
+def ceiling_starts(p: Problem, starts: list, r: JointRanges) -> list:
+    """The starts of a ceiling search: ``starts``, the lowest ceiling's motion met so far and
+    the motion that minimises the joint whose minimum is highest, each once (by value)."""
+    j = r.overlap(p.T_n_h)[1]
+    return distinct(list(starts) + [r.ceiling_x, r.lo_x[j]])
 
 
 def together_starts(p: Problem, starts: list, r: JointRanges) -> list:

@@ -127,6 +127,8 @@ def test_every_key_of_the_docs_is_written(both):
         assert doc["inputs"]["workcell"]["why"]
     if all(c["closest_together"] is None for c in doc["cases"]):  # found: not searched together
         documented -= {"ratio", "apart"}
+    if all(c["ceiling_together"] is None for c in doc["cases"]):  # found: no ceiling searched
+        documented -= {"held_apart"}
     if not any("control_points_per_joint" in c for c in doc["cases"]):  # no joint refined
         documented -= {"control_points_per_joint"}
     if doc["inputs"]["motion"]["cycle_time_search"] is None:  # a list of cycle times
