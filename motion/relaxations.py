@@ -45,12 +45,12 @@ class MinMax(Shortest):
     Every equal-life motion at level L has ``max_i a_i = L``, so L is no lower than this
     ceiling, and no higher than the bound (the weakest joint's maximum alone): a ceiling above
     the bound means the joints' ranges, held together, do not overlap
-    (:meth:`motion.ranges.JointRanges.held_apart`). Measured at m = 17 from the uniform motion
-    on robustness seed 34 (2026-12-25): the UR10 cases with the payload's CoM 1.1-6.6 cm off
-    the flange axis that no search found came to 3.1x-13x above their bound (wrist_3's maximum
-    alone), converged in 470-1820 iterations (5-31 s); ten found cases' ceilings were 2.5x-310x
-    below their found levels, as they must be. A search may stop once its ceiling is below
-    ``stop_level``: from there it can decide nothing.
+    (:meth:`motion.ranges.JointRanges.held_apart`). Measured at m = 17 and 31 from the uniform
+    motion on robustness seed 34 (2026-12-25): four UR10 cases not found (the payload's CoM
+    1.1-6.6 cm off the flange axis) and a Panda one came to 3.1x-13.9x above their bounds
+    (wrist_3's or joint 7's maximum alone), converged in 470-1820 iterations (5-64 s); ten found
+    cases' ceilings were 2.5x-310x below their found levels, as they must be. A search may
+    stop once its ceiling is below ``stop_level``: from there it can decide nothing.
     """
 
     name = "minmax"

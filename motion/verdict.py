@@ -27,11 +27,13 @@ If they overlap one by one, the ceiling is searched there (:func:`motion.ranges.
 low every joint can be held at once); a ceiling :data:`motion.ranges.APART` or more above the
 bound is carried to the last m, where the bound and the ceiling are searched again from their
 carried motions, and if it still is the case is ``impossible`` there without its design, as
-above ("ranges held together do not overlap"). Measured on robustness seed 34's UR10 cases not
-found by 2ccc4eb (2026-12-25): at m = 17 from the uniform motion, case05 (5.37 kg 1.1 cm off the
-flange axis) 5.2x, case09 13x, case20 5.2x, case25 3.9x above their bounds, converged in
-470-1820 iterations (5-31 s), where those cases had run the m = 31 design and the m = 59
-refinement for 283-717 s each.
+above ("ranges held together do not overlap"). Measured on robustness seed 34's cases not
+found (2026-12-25; probes from the uniform motion, converged within every limit, against the
+bounds of their m = 59 runs): case05 (UR10, 5.37 kg 1.1 cm off the flange axis) 5.2x and case20
+5.2x at m = 17, case06 (Panda) 13.9x at m = 17, case09 12.9x and case25 3.1x at m = 31; case13
+and case19 came 4.5x and 10x below theirs (left not found). End to end, case09 and case05 were
+impossible in 97 s and 192 s, where they had run the m = 31 design and the m = 59 refinement
+and ended not found in 580 s and 1014 s.
 
 Not done: deciding joints that overlap one by one but stay apart together the same way. Both
 such probes (seed 15 case01 and case03, 85x and 29x apart together at m = 17, converged) ran the
