@@ -118,6 +118,16 @@ def _carried_words(ranges: JointRanges) -> str:
     return "" if m is None else f", at m = {m} and then from their extremes"
 
 
+def _ceiling_json(ranges: JointRanges | None, T_n) -> dict | None:
+    """results.json's ``ceiling_together``: for a case searched together or whose ceiling was
+    searched (a case not found), the lowest ceiling met; None otherwise."""
+    if ranges is None or not (ranges.ceiling_starts or ranges.closest_starts) \
+            or not math.isfinite(ranges.ceiling_level):
+        return None
+    return {"level_per_h": ranges.ceiling_level, "af": ranges.ceiling_af,
+            "starts": ranges.ceiling_starts, "held_apart": ranges.held_apart(T_n)}
+
+
 def _held_reason(ranges: JointRanges, T_n, names, j_hi: int) -> str:
     """Why joints whose ranges overlap one by one cannot meet: the lowest ceiling found."""
     top = int(np.argmax(np.asarray(ranges.ceiling_af) / T_n))
@@ -253,10 +263,7 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
         else {"ratio": design.ranges.closest_ratio, "af": design.ranges.closest_af,
               "starts": design.ranges.closest_starts,
               "converged": design.ranges.closest_converged, "apart": design.ranges.apart()},
-        "ceiling_together": None if design.ranges is None or not design.ranges.ceiling_starts
-        else {"level_per_h": design.ranges.ceiling_level, "af": design.ranges.ceiling_af,
-              "starts": design.ranges.ceiling_starts,
-              "held_apart": design.ranges.held_apart(c.T_n_h)},
+        "ceiling_together": _ceiling_json(design.ranges, c.T_n_h),
         "ranges_solves": None if design.ranges is None else design.ranges.solves,
         "ranges_wall_s": None if design.ranges is None else round(design.ranges.wall_s, 3),
         "ranges_routes_wall_s": round(design.ranges_routes_wall_s, 3),

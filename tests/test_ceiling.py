@@ -104,3 +104,16 @@ def test_the_ceiling_where_the_ranges_do_not_overlap_is_held_apart(tmp_path):
     a = np.asarray(v.af) / problem.T_n_h
     assert a.max() == r.ceiling_level < start
     assert r.held_apart(problem.T_n_h) and r.ceiling_level > 100 * r.level_bound(problem.T_n_h)[0]
+
+
+def test_results_json_gives_the_ceiling_of_a_case_searched_together_or_held_apart():
+    from altplan.results import _ceiling_json
+
+    held = _ceiling_json(_ranges(3.0), np.ones(2))
+    assert held == {"level_per_h": 0.03, "af": [0.03, 0.006], "starts": 2, "held_apart": True}
+    met_only = _ranges(3.0, starts=0)
+    assert _ceiling_json(met_only, np.ones(2)) is None  # neither searched nor searched together
+    met_only.closest_starts = 3  # a case searched together: the ceiling its motions met
+    assert _ceiling_json(met_only, np.ones(2))["starts"] == 0
+    assert not _ceiling_json(met_only, np.ones(2))["held_apart"]
+    assert _ceiling_json(None, np.ones(2)) is None
