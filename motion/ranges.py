@@ -11,7 +11,9 @@ What the ranges say, in ``a_j = AF_j / T_n,j`` (1 / accelerated test hours):
 * no equal-life motion of this parametrisation has a common level above
   ``min_j hi_j / T_n,j`` (the *bound*, set by the weakest joint);
 * if some joint cannot get below another's maximum, ``max_j lo_j / T_n,j > bound``: the
-  ranges do not overlap and equal life is impossible.
+  ranges do not overlap and equal life is impossible;
+* if the joints cannot all be held that low at once, the *ceiling* (:func:`ceiling`, the
+  lowest ``max_j a_j`` of a motion) lies above the bound: held together they do not overlap.
 
 Both are statements about the motions found: a maximum the solver missed would raise the bound,
 so "impossible" means "no overlap of the ranges found from these starts".
