@@ -166,3 +166,30 @@ def stopped(c, message="Iteration limit reached"):
     """Result ``c`` as a solve that stopped on its iteration limit (within every limit)."""
     from dataclasses import replace
     return replace(c, solve=replace(c.solve, converged=False, message=message))
+
+
+def not_equal():
+    """What ``altplan.results._status`` reads of a two-joint test mode that did not reach equal
+    life (tests/test_together.py, tests/test_ceiling.py)."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    return SimpleNamespace(T_n_h=np.array([1.0, 1.0]), converged_equal=False, feasible=True,
+                           t_accel_cv=0.8, solve=SimpleNamespace(message="Iteration limit"),
+                           verification=SimpleNamespace(violations=[]))
+
+
+def planar2_case(tmp_path, elbow_rated_Nm=None):
+    """(Problem, SplineMotion) of tests/studies/planar2.yaml at 1 s, the elbow's gearbox rated
+    ``elbow_rated_Nm`` if given."""
+    from altplan.tasks import _case
+
+    data = yaml.safe_load((ROOT / "tests/studies/planar2.yaml").read_text())
+    data["robot"]["urdf"] = str((ROOT / "tests/robots/planar2.urdf").resolve())
+    if elbow_rated_Nm:
+        data["joints"][1]["gearbox"]["rated_torque_Nm"] = elbow_rated_Nm
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(data))
+    _, problem, motion = _case(str(path), 1.0)
+    return problem, motion

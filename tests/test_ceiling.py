@@ -6,17 +6,12 @@ holds every joint at L, so a ceiling ``APART`` or more above the bound (the weak
 maximum alone) makes a case ``impossible`` although its ranges overlap one by one.
 """
 
-from pathlib import Path
-from types import SimpleNamespace
-
 import numpy as np
-import yaml
 
 from altplan.results import IMPOSSIBLE, NOT_FOUND, _status
-from altplan.tasks import _case
+from conftest import not_equal, planar2_case
 from motion.ranges import APART, JointRanges, ceiling, witnessed
 
-ROOT = Path(__file__).resolve().parents[1]
 NAMES = ["shoulder", "elbow"]
 
 
@@ -31,17 +26,12 @@ def _ranges(ceiling_over_bound: float, starts: int = 2) -> JointRanges:
     return r
 
 
-def _not_equal():
-    """What _status reads of a test mode that did not reach equal life."""
-    return SimpleNamespace(T_n_h=np.array([1.0, 1.0]), converged_equal=False, feasible=True,
-                           t_accel_cv=0.8, solve=SimpleNamespace(message="Iteration limit"),
-                           verification=SimpleNamespace(violations=[]))
 
 
 def test_a_ceiling_apart_above_the_bound_is_impossible_and_says_why():
     r = _ranges(3.0)
     assert r.overlap(np.ones(2))[0] and r.held_apart(np.ones(2)) and not r.apart()
-    status, reason, advice = _status(_not_equal(), r, NAMES)
+    status, reason, advice = _status(not_equal(), r, NAMES)
     assert status == IMPOSSIBLE
     assert "not held together" in reason and "2 starts" in reason
     assert "below shoulder's AF 0.03" in reason and "3x the level elbow reaches" in reason
@@ -50,10 +40,10 @@ def test_a_ceiling_apart_above_the_bound_is_impossible_and_says_why():
 
 def test_a_ceiling_closer_than_apart_or_never_searched_decides_nothing():
     assert not _ranges(0.9 * APART).held_apart(np.ones(2))
-    assert _status(_not_equal(), _ranges(0.9 * APART), NAMES)[0] == NOT_FOUND
+    assert _status(not_equal(), _ranges(0.9 * APART), NAMES)[0] == NOT_FOUND
     # motions met only (no search of the ceiling): they say nothing about how low it goes
     assert not _ranges(10.0, starts=0).held_apart(np.ones(2))
-    assert _status(_not_equal(), _ranges(10.0, starts=0), NAMES)[0] == NOT_FOUND
+    assert _status(not_equal(), _ranges(10.0, starts=0), NAMES)[0] == NOT_FOUND
 
 
 def test_the_ceiling_is_the_lowest_highest_level_met():
@@ -64,15 +54,6 @@ def test_the_ceiling_is_the_lowest_highest_level_met():
     assert r.ceiling_level == 0.025 and r.ceiling_af == [0.02, 0.025]
 
 
-def _planar(tmp_path, elbow_rated_Nm=None):
-    data = yaml.safe_load((ROOT / "tests/studies/planar2.yaml").read_text())
-    data["robot"]["urdf"] = str((ROOT / "tests/robots/planar2.urdf").resolve())
-    if elbow_rated_Nm:
-        data["joints"][1]["gearbox"]["rated_torque_Nm"] = elbow_rated_Nm
-    path = tmp_path / "p.yaml"
-    path.write_text(yaml.safe_dump(data))
-    _, problem, motion = _case(str(path), 1.0)
-    return problem, motion
 
 
 def test_the_ceiling_where_equal_life_exists_falls_below_the_bound(tmp_path):
@@ -80,7 +61,7 @@ def test_the_ceiling_where_equal_life_exists_falls_below_the_bound(tmp_path):
     levels are 2.4x apart, so the ceiling is searched, and it comes below APART times the
     bound, where it stops: it decides nothing (a search that did not lower the ceiling would
     call the case impossible)."""
-    problem, motion = _planar(tmp_path)
+    problem, motion = planar2_case(tmp_path)
     x0 = motion.initial_x()
     r = witnessed(problem, motion, [x0])
     start, bound = r.ceiling_level, r.level_bound(problem.T_n_h)[0]
@@ -94,7 +75,7 @@ def test_the_ceiling_where_the_ranges_do_not_overlap_is_held_apart(tmp_path):
     """An elbow gearbox rated 100x higher (the ranges' own impossible case): no motion holds
     the shoulder down to the elbow's best level either; the ceiling's motion is within every
     limit, its highest level is the ceiling and it is below the start's."""
-    problem, motion = _planar(tmp_path, elbow_rated_Nm=2000)
+    problem, motion = planar2_case(tmp_path, elbow_rated_Nm=2000)
     x0 = motion.initial_x()
     r = witnessed(problem, motion, [x0])
     start = r.ceiling_level

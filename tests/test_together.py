@@ -7,14 +7,13 @@ in its reason.
 """
 
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import yaml
 
 from altplan.results import FOUND, IMPOSSIBLE, NOT_FOUND, _status
-from altplan.tasks import _case
+from conftest import not_equal, planar2_case
 from motion.ranges import APART, JointRanges, closest, witnessed
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,17 +29,12 @@ def _ranges(ratio: float) -> JointRanges:
     return r
 
 
-def _not_equal():
-    """What _status reads of a test mode that did not reach equal life."""
-    return SimpleNamespace(T_n_h=np.array([1.0, 1.0]), converged_equal=False, feasible=True,
-                           t_accel_cv=0.8, solve=SimpleNamespace(message="Iteration limit"),
-                           verification=SimpleNamespace(violations=[]))
 
 
 def test_apart_is_impossible_with_the_closest_motion_in_the_reason():
     r = _ranges(4.5)
     assert r.overlap(np.ones(2))[0] and r.apart()
-    status, reason, advice = _status(_not_equal(), r, NAMES)
+    status, reason, advice = _status(not_equal(), r, NAMES)
     assert status == IMPOSSIBLE
     assert "not together" in reason and "4.5x apart" in reason and "3 starts" in reason
     assert "elbow at AF 0.01" in reason and "shoulder is at AF 0.045" in reason
@@ -50,10 +44,10 @@ def test_apart_is_impossible_with_the_closest_motion_in_the_reason():
 def test_closer_than_apart_stays_not_found_and_says_how_close():
     r = _ranges(0.9 * APART)
     assert not r.apart()
-    status, reason, _ = _status(_not_equal(), r, NAMES)
+    status, reason, _ = _status(not_equal(), r, NAMES)
     assert status == NOT_FOUND and f"{0.9 * APART:.3g}x apart" in reason
     r.closest_starts, r.closest_af = 0, None  # not searched together: nothing to say
-    assert "apart" not in _status(_not_equal(), r, NAMES)[1]
+    assert "apart" not in _status(not_equal(), r, NAMES)[1]
 
 
 def test_apart_needs_a_converged_search():
@@ -61,24 +55,15 @@ def test_apart_needs_a_converged_search():
     r = _ranges(4.5)
     r.closest_converged = False
     assert not r.apart()
-    status, reason, _ = _status(_not_equal(), r, NAMES)
+    status, reason, _ = _status(not_equal(), r, NAMES)
     assert status == NOT_FOUND and "4.5x apart" in reason and "no search converged" in reason
 
 
-def _planar(tmp_path, elbow_rated_Nm=None):
-    data = yaml.safe_load((ROOT / "tests/studies/planar2.yaml").read_text())
-    data["robot"]["urdf"] = str((ROOT / "tests/robots/planar2.urdf").resolve())
-    if elbow_rated_Nm:
-        data["joints"][1]["gearbox"]["rated_torque_Nm"] = elbow_rated_Nm
-    path = tmp_path / "p.yaml"
-    path.write_text(yaml.safe_dump(data))
-    _, problem, motion = _case(str(path), 1.0)
-    return problem, motion
 
 
 def test_closest_meets_where_equal_life_exists(tmp_path):
     """planar2 at 1 s (both objectives found there): the band closes to equal life."""
-    problem, motion = _planar(tmp_path)
+    problem, motion = planar2_case(tmp_path)
     r = witnessed(problem, motion, [motion.initial_x()])
     closest(problem, motion, [motion.initial_x()], r)
     assert r.closest_starts == 1 and r.closest_converged and not r.apart()
@@ -90,14 +75,14 @@ def test_closest_meets_where_equal_life_exists(tmp_path):
 
 def test_closest_stays_apart_where_the_ranges_do_not_overlap(tmp_path):
     """An elbow gearbox rated 100x higher (the ranges' own impossible case): apart as well."""
-    problem, motion = _planar(tmp_path, elbow_rated_Nm=2000)
+    problem, motion = planar2_case(tmp_path, elbow_rated_Nm=2000)
     r = witnessed(problem, motion, [motion.initial_x()])
     closest(problem, motion, [motion.initial_x()], r)
     assert r.closest_converged and r.apart() and r.closest_ratio > 100
 
 
 def test_found_is_unaffected_by_the_together_search():
-    c = _not_equal()
+    c = not_equal()
     c.converged_equal = True
     c.verification.drake_max_rel_diff = 0.0
     assert _status(c, _ranges(10.0), NAMES)[0] == FOUND
