@@ -73,17 +73,16 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
                 f"from it, raises its AF ({DESIGN_IT})",
                 f"unload {names[j_lo]} (poses where gravity loads it less, a lighter payload)",
                 "other start and end poses, another cycle time, more control points"]
+        load_it = (f"load {names[j_hi]}: a payload with inertia about its axis, or a CoM "
+                   f"offset from it, raises its AF with less load on the other joints "
+                   f"({DESIGN_IT})")
         if ranges.apart():
             return IMPOSSIBLE, _apart_reason(ranges, T_n, names, j_hi), [
-                f"load {names[j_hi]}: a payload with inertia about its axis, or a CoM offset "
-                f"from it, raises its AF with less load on the other joints ({DESIGN_IT})",
-                "other start and end poses, another cycle time"]
+                load_it, "other start and end poses, another cycle time"]
         if ranges.held_apart(T_n):
             return IMPOSSIBLE, _held_reason(ranges, T_n, names, j_hi), [
-                f"load {names[j_hi]}: a payload with inertia about its axis, or a CoM offset "
-                f"from it, raises its AF with less load on the other joints ({DESIGN_IT})",
-                "other start and end poses (shorter strokes, poses where gravity loads the "
-                "other joints less), another cycle time"]
+                load_it, "other start and end poses (shorter strokes, poses where gravity loads "
+                "the other joints less), another cycle time"]
         reason = (f"the reachable ranges found overlap (up to a level set by {names[j_hi]}, "
                   f"AF {ranges.hi[j_hi]:.3g} at best), but no route reached equal life: ")
         if ranges.closest_starts:

@@ -378,12 +378,12 @@ def _together(p: Problem, mo: SplineMotion, d: Design) -> None:
     and, if they came within :data:`APART`, each objective not found tried again from the
     closest motion (a band within 15 % gave the UR5 + 4 kg case a found shortest mode at
     m = 17)."""
-    r = d.ranges
+    r, starts = d.ranges, range_starts(mo, d)
     if r.overlap(p.T_n_h)[0]:
-        ceiling(p, mo, ceiling_starts(p, range_starts(mo, d), r), r)
+        ceiling(p, mo, ceiling_starts(p, starts, r), r)
         if r.held_apart(p.T_n_h):  # decided: no motion found holds every joint that low
             return
-    closest(p, mo, together_starts(p, range_starts(mo, d), r), r)
+    closest(p, mo, together_starts(p, starts, r), r)
     if r.closest_x is None or r.closest_ratio >= APART:  # converged or not: too far to polish
         return
     name = f"the closest motion found (levels within {r.closest_ratio:.3g}x)"

@@ -70,14 +70,11 @@ def carried(p: Problem, coarse: SplineMotion, fine: SplineMotion,
                  "iterations", "wall_s"):
         setattr(out, name, copy.copy(getattr(ranges, name)))
     out.coarse_m = coarse.m
-    if ranges.closest_x is not None:
-        x = fine.carry(coarse, ranges.closest_x)
-        out.met(x, p.verify(fine, x), p.T_n_h)
-        out.closest_starts = ranges.closest_starts
-    if ranges.ceiling_x is not None:
-        x = fine.carry(coarse, ranges.ceiling_x)
-        out.met(x, p.verify(fine, x), p.T_n_h)
-        out.ceiling_starts = ranges.ceiling_starts
+    for what in ("closest", "ceiling"):  # the searches together: their motions and counts
+        if getattr(ranges, f"{what}_x") is not None:
+            x = fine.carry(coarse, getattr(ranges, f"{what}_x"))
+            out.met(x, p.verify(fine, x), p.T_n_h)
+            setattr(out, f"{what}_starts", getattr(ranges, f"{what}_starts"))
     return out
 
 
@@ -117,11 +114,12 @@ def decided_below(p: Problem, coarse: SplineMotion, fine: SplineMotion,
     elif finite:  # overlapping one by one: can the joints be held that low at once?
         ceiling(p, coarse, ceiling_starts(p, starts, r), r)
     up = carried(p, coarse, fine, r)
-    if not finite or (r.overlap(p.T_n_h)[0] and not r.held_apart(p.T_n_h)):
+    overlap = r.overlap(p.T_n_h)[0]  # with the motions those searches met
+    if not finite or (overlap and not r.held_apart(p.T_n_h)):
         # overlap: the last m's design decides; a joint with no motion within every limit:
         # that design may find one
         return r, up, None
-    if r.overlap(p.T_n_h)[0]:  # held apart: the bound and the ceiling searched again here
+    if overlap:  # held apart: the bound and the ceiling searched again here
         from_extremes(p, fine, up, minima=False)
         ceiling(p, fine, distinct([up.ceiling_x]), up)
         return r, up, (None if not up.held_apart(p.T_n_h) else HELD_APART)
