@@ -42,8 +42,9 @@ DESIGN_IT = "robot.payload_design lets altplan design the block"
 
 
 def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
-            boxes: bool = False) -> tuple[str, str, list]:
-    """(status, reason, advice) of one test mode."""
+            boxes: bool = False, lever=None) -> tuple[str, str, list]:
+    """(status, reason, advice) of one test mode; ``lever``: what moving the payload's CoM off
+    the flange axis gave (:class:`motion.payload_lever.PayloadLever`), for a case not found."""
     T_n = np.asarray(c.T_n_h, float)
     if c.converged_equal and c.feasible and c.verification.drake_max_rel_diff <= DRAKE_AGREEMENT:
         return FOUND, "equal accelerated test times within every limit, verified at 1 ms", []
@@ -105,10 +106,31 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
                          "workcell.clearance_m only if the cell allows it")
     if ranges is not None:
         others = float(np.median(ranges.hi / T_n))
-        advice.insert(0, f"a payload that loads {names[j_hi]} (inertia about its axis, or a CoM "
-                         f"off it): it reaches at most AF {ranges.hi[j_hi]:.3g}, the joints' "
-                         f"median maximum is AF {others * T_n[j_hi]:.3g} ({DESIGN_IT})")
+        advice.insert(0, _lever_words(lever, names[j_hi]) or
+                      f"a payload that loads {names[j_hi]} (inertia about its axis, or a CoM "
+                      f"off it): it reaches at most AF {ranges.hi[j_hi]:.3g}, the joints' "
+                      f"median maximum is AF {others * T_n[j_hi]:.3g} ({DESIGN_IT})")
     return NOT_FOUND, reason + "; ".join(why), advice
+
+
+def _lever_words(lever, joint: str) -> str | None:
+    """The advice a case not found gets from its payload's path (motion.payload_lever)."""
+    if lever is None or not lever.steps:
+        return None
+    cm = lambda k: f"{100 * k * lever.offset_m:.1f} cm"  # noqa: E731
+    last = lever.steps[-1]
+    there = (f"the joints {last.ratio:.3g}x apart there" if math.isfinite(last.ratio) else
+             "no motion within every limit met there")
+    if lever.factor is None:
+        return (f"a payload that loads {joint} more: not even with the block's CoM "
+                f"{last.factor:g}x as far off the flange axis ({cm(last.factor)} instead of "
+                f"{cm(1)}, the same mass) was equal life found ({there}); a heavier block, "
+                f"or inertia about the axis ({DESIGN_IT})")
+    stop = "" if last.found else f", and not at {last.factor:g}x ({there})"
+    return (f"a payload that loads {joint} more: with the block's CoM {lever.factor:g}x as far "
+            f"off the flange axis ({cm(lever.factor)} instead of {cm(1)}; the same mass and "
+            f"inertia about its CoM) equal life was found, T_accel "
+            f"{1 / lever.level_per_h:.4g} h{stop} ({DESIGN_IT})")
 
 
 def _carried_words(ranges: JointRanges) -> str:
@@ -218,7 +240,8 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
     af = np.asarray(v.af)
     af0 = np.asarray(c.af_initial)
     plan = tp.test_plan(c.T_n_h, af, c.t_f_s, study.reliability.duty_h_per_day)
-    status, reason, advice = _status(c, design.ranges, names, bool(study.workcell.boxes))
+    lever = getattr(design, "payload_lever", None)
+    status, reason, advice = _status(c, design.ranges, names, bool(study.workcell.boxes), lever)
     reason, advice = _with_m(name, status, reason, advice, design, names)
     bound = _bound(design.ranges, c.T_n_h, names)
     level = float(np.min(af / c.T_n_h))
@@ -263,6 +286,7 @@ def case_record(name: str, design: Design, study, csv: str, csv0: str, point=Non
               "starts": design.ranges.closest_starts,
               "converged": design.ranges.closest_converged, "apart": design.ranges.apart()},
         "ceiling_together": _ceiling_json(design.ranges, c.T_n_h),
+        "payload_lever": None if lever is None else lever.to_json(),
         "ranges_solves": None if design.ranges is None else design.ranges.solves,
         "ranges_wall_s": None if design.ranges is None else round(design.ranges.wall_s, 3),
         "ranges_routes_wall_s": round(design.ranges_routes_wall_s, 3),

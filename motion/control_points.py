@@ -30,6 +30,7 @@ import time
 from dataclasses import dataclass, replace
 
 from . import climb as climbing
+from .payload_lever import follow as follow_lever
 from .problem import Problem
 from .ranges import APART, PERTURBED_STARTS, ceiling, closest
 from .refine import REFINED_M, refine_behind
@@ -384,10 +385,27 @@ def _together(p: Problem, mo: SplineMotion, d: Design) -> None:
         if r.held_apart(p.T_n_h):  # decided: no motion found holds every joint that low
             return
     closest(p, mo, together_starts(p, starts, r), r)
-    if r.closest_x is None or r.closest_ratio >= APART:  # converged or not: too far to polish
+    if r.closest_x is not None and r.closest_ratio < APART:  # near enough to polish
+        name = f"the closest motion found (levels within {r.closest_ratio:.3g}x)"
+        if "shortest" in d.cases and not _found(d.cases["shortest"]):
+            improve_from(p, mo, d, [(name, r.closest_x)])
+        if "equalize" in d.cases and not _found(d.cases["equalize"]):
+            equalize_route(p, mo, d, name, r.closest_x)
+    if r.overlap(p.T_n_h)[0] and not r.apart() and not any(map(_found, d.cases.values())):
+        _lever(p, mo, d)
+
+
+def _lever(p: Problem, mo: SplineMotion, d: Design) -> None:
+    """A case still not found: equal life with the payload's CoM further off the flange axis,
+    followed back towards the block's own (:func:`motion.payload_lever.follow`, from the
+    closest motion together and the start motion); kept in ``d.payload_lever`` for the advice.
+    A path that reaches the block's own offset is a route of the case."""
+    r = d.ranges
+    starts = [x for x in (r.closest_x, mo.initial_x()) if x is not None]
+    d.payload_lever = lever = follow_lever(p, mo, starts)
+    if lever is None or lever.factor != 1.0:
         return
-    name = f"the closest motion found (levels within {r.closest_ratio:.3g}x)"
-    if "shortest" in d.cases and not _found(d.cases["shortest"]):
-        improve_from(p, mo, d, [(name, r.closest_x)])
-    if "equalize" in d.cases and not _found(d.cases["equalize"]):
-        equalize_route(p, mo, d, name, r.closest_x)
+    name = "the payload's path (equal life followed from the CoM further off the flange axis)"
+    if "equalize" in d.cases:
+        equalize_route(p, mo, d, name, lever.x)
+    improve_from(p, mo, d, [(name, lever.x)])

@@ -60,6 +60,9 @@ class Design:
     # wall clock of the shortest routes from the motions that maximise each joint, after the
     # ranges (motion.testmode.add_ranges): the ranges' own searches are ``ranges.wall_s``
     ranges_routes_wall_s: float = 0.0
+    # a case not found: what moving the payload's CoM off the flange axis gave
+    # (motion.payload_lever.PayloadLever); None: not searched
+    payload_lever: object | None = None
 
     def note_unfinished(self, name: str, c: CaseResult) -> None:
         """Remember route ``c`` if it is the best one so far that stopped within every limit
