@@ -130,7 +130,7 @@ def test_every_key_of_the_docs_is_written(both):
     if all(c["ceiling_together"] is None for c in doc["cases"]):  # found: no ceiling searched
         documented -= {"held_apart"}
     if all(c["payload_lever"] is None for c in doc["cases"]):  # found: no payload path
-        documented -= {"offset_m", "factor_found", "offset_found_m", "factor", "found",
+        documented -= {"offset_m", "factor_found", "offset_found_m", "steps", "factor", "found",
                        "iterations"} - _all_keys(doc)
     if not any("control_points_per_joint" in c for c in doc["cases"]):  # no joint refined
         documented -= {"control_points_per_joint"}
