@@ -378,7 +378,8 @@ def _together(p: Problem, mo: SplineMotion, d: Design) -> None:
     from the start motion, the motion that maximises the weakest joint and the modes shown),
     and, if they came within :data:`APART`, each objective not found tried again from the
     closest motion (a band within 15 % gave the UR5 + 4 kg case a found shortest mode at
-    m = 17)."""
+    m = 17); a case still not found, with ranges neither apart nor held apart, then gets its
+    payload's lever (:func:`_lever`)."""
     r, starts = d.ranges, range_starts(mo, d)
     if r.overlap(p.T_n_h)[0]:
         ceiling(p, mo, ceiling_starts(p, starts, r), r)
