@@ -30,6 +30,7 @@ from .modes import _found, _level
 from .objective import Equalize
 from .payload_screen import MountError, mount_of
 from .problem import Problem
+from .ranges import level_ratio
 from .relaxations import Band
 from .robot import FixedBody, RigidBody, Robot
 from .solver import MAXITER
@@ -133,13 +134,8 @@ def _equal_life(p: Problem, motion: SplineMotion, x0, maxiter: int):
         runs.append(p.optimize(motion, [Band], x0=x0, **kw))
         runs.append(p.optimize(motion, [Equalize], x0=runs[-1].x, **kw))
     found = next((c for c in runs if c.objective == "equalize" and _found(c)), None)
-    ratios = [_ratio(c) for c in runs if c.feasible] or [np.inf]
+    ratios = [level_ratio(c.verification.af, c.T_n_h) for c in runs if c.feasible] or [np.inf]
     return found, sum(c.solve.iterations for c in runs), min(ratios)
-
-
-def _ratio(c) -> float:
-    a = np.asarray(c.verification.af) / np.asarray(c.T_n_h)
-    return float(a.max() / a.min())
 
 
 def follow(p: Problem, motion: SplineMotion, starts: list, *, maxiter: int = MAXITER,

@@ -128,9 +128,9 @@ class JointRanges:
             return
         self.add(x, v.af)
         self.lower_ceiling(x, v.af, T_n_h)
-        a = np.asarray(v.af) / np.asarray(T_n_h, float)
-        if np.all(a > 0) and a.max() / a.min() < self.closest_ratio:
-            self.closest_ratio = float(a.max() / a.min())
+        ratio = level_ratio(v.af, T_n_h)
+        if ratio < self.closest_ratio:
+            self.closest_ratio = ratio
             self.closest_af, self.closest_x = list(map(float, v.af)), np.asarray(x, float)
 
     def searched_together(self, case, T_n_h) -> None:
@@ -170,6 +170,13 @@ class JointRanges:
 
     def pairs(self) -> list[list[float]]:
         return [[float(a), float(b)] for a, b in zip(self.lo, self.hi)]
+
+
+def level_ratio(af, T_n_h) -> float:
+    """How far apart the joints' levels ``a_j = AF_j / T_n,j`` are: ``max / min`` (1: equal
+    life; inf if some joint is at rest)."""
+    a = np.asarray(af, float) / np.asarray(T_n_h, float)
+    return float(a.max() / a.min()) if np.all(a > 0) else np.inf
 
 
 def perturbed_starts(robot: Robot, motion: SplineMotion, count: int, seed) -> list[np.ndarray]:
