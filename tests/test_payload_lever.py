@@ -2,6 +2,7 @@
 off the flange axis, followed back to its own offset (``motion.payload_lever``)."""
 
 import numpy as np
+import pytest
 import yaml
 
 from altplan.results import NOT_FOUND, _status
@@ -84,3 +85,18 @@ def test_the_advice_names_the_offset_found_and_the_one_that_failed():
     js = lever.to_json()
     assert js["factor_found"] == 1.6 and abs(js["offset_found_m"] - 0.1408) < 1e-12
     assert js["steps"][2] == {"factor": 1.45, "found": False, "ratio": 1.031, "iterations": 900}
+
+
+def test_moved_on_a_screw_table_and_a_vendor_robot():
+    """The paper robot (its payload in the screw chain's welded bodies, 10.0 cm off the axis)
+    and the Panda study (URDF, fingers locked, 8 cm): the same rule on both kinds of chain."""
+    from altplan.tasks import _case
+
+    for study, off in (("yoo2020.yaml", 0.10013), ("panda_payload.yaml", 0.08)):
+        _, p, _ = _case(str(ROOT / "studies" / study), 2.0, 10)
+        r = p.robot
+        assert offset_m(r) == pytest.approx(off, abs=1e-9)
+        assert np.allclose(moved(r, 1.0).chain.G, r.chain.G, rtol=0, atol=1e-12)
+        r2 = moved(r, 2.0)
+        assert offset_m(r2) == pytest.approx(2 * off, abs=1e-9)
+        assert r2.chain.total_mass_kg == pytest.approx(r.chain.total_mass_kg, abs=1e-12)
