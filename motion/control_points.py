@@ -220,6 +220,8 @@ def design_auto(p: Problem, motion: SplineMotion, objectives, *, ranges: bool | 
         if not _all_found(best):
             _together(pm, best_motion, best)
         finish(pm, best_motion, best, _maxiter(best_motion.m, sequence))  # the ranges' routes
+        if not any(map(_found, best.cases.values())):
+            _lever(pm, best_motion, best)
         _ended_after_ranges(best, best_motion, tried)
         if not _all_found(best) and best_motion.m == sequence[-1]:
             t0, ranges_s = time.perf_counter(), best.ranges.wall_s
@@ -376,32 +378,49 @@ def _together(p: Problem, mo: SplineMotion, d: Design) -> None:
     once (:func:`motion.ranges.ceiling`; held apart, the case is decided and nothing more is
     searched); how close the joints come to equal life together (:func:`motion.ranges.closest`,
     from the start motion, the motion that maximises the weakest joint and the modes shown),
-    and, if they came within :data:`APART`, each objective not found tried again from the
-    closest motion (a band within 15 % gave the UR5 + 4 kg case a found shortest mode at
-    m = 17); a case still not found, with ranges neither apart nor held apart, then gets its
-    payload's lever (:func:`_lever`)."""
+    then the ceiling if the motions met there made the ranges overlap only now, and, if the
+    joints came within :data:`APART`, each objective not found tried again from the closest
+    motion (a band within 15 % gave the UR5 + 4 kg case a found shortest mode at m = 17)."""
     r, starts = d.ranges, range_starts(mo, d)
-    if r.overlap(p.T_n_h)[0]:
-        ceiling(p, mo, ceiling_starts(p, starts, r), r)
-        if r.held_apart(p.T_n_h):  # decided: no motion found holds every joint that low
-            return
+    overlapped = r.overlap(p.T_n_h)[0]
+    if _held(p, mo, starts, r):  # decided: no motion found holds every joint that low
+        return
     closest(p, mo, together_starts(p, starts, r), r)
+    if not overlapped and _held(p, mo, starts, r):
+        # ranges that overlap only with the band's motions (they widen every joint's) had no
+        # ceiling searched, and such a case could end not found without it
+        return
     if r.closest_x is not None and r.closest_ratio < APART:  # near enough to polish
         name = f"the closest motion found (levels within {r.closest_ratio:.3g}x)"
         if "shortest" in d.cases and not _found(d.cases["shortest"]):
             improve_from(p, mo, d, [(name, r.closest_x)])
         if "equalize" in d.cases and not _found(d.cases["equalize"]):
             equalize_route(p, mo, d, name, r.closest_x)
-    if r.overlap(p.T_n_h)[0] and not r.apart() and not any(map(_found, d.cases.values())):
-        _lever(p, mo, d)
+
+
+def _held(p: Problem, mo: SplineMotion, starts: list, r) -> bool:
+    """If the ranges overlap, the ceiling searched (:func:`motion.ranges.ceiling`); whether
+    it holds the joints apart."""
+    if not r.overlap(p.T_n_h)[0]:
+        return False
+    ceiling(p, mo, ceiling_starts(p, starts, r), r)
+    return r.held_apart(p.T_n_h)
 
 
 def _lever(p: Problem, mo: SplineMotion, d: Design) -> None:
-    """A case still not found: equal life with the payload's CoM further off the flange axis,
-    followed back towards the block's own (:func:`motion.payload_lever.follow`, from the
-    closest motion together and the start motion); kept in ``d.payload_lever`` for the advice.
-    A path that reaches the block's own offset is a route of the case."""
+    """A case still not found after its ranges and their routes, whose ranges overlap and are
+    not held apart: equal life with the payload's CoM further off the flange axis, followed
+    back towards the block's own (:func:`motion.payload_lever.follow`, from the closest motion
+    together and the start motion); kept in ``d.payload_lever`` for the advice. A path that
+    reaches the block's own offset is a route of the case.
+
+    A band converged :data:`APART` or more apart does not stop it, as it does not stop
+    :func:`motion.refine.refine_behind`, which runs after it at the last m: such a case may end
+    not found. (Robustness seed 37 case04, UR10 9.79 kg 2.1 cm: its band converged 28.7x apart
+    at m = 31, the refined band did not converge, and it ended not found with no lever.)"""
     r = d.ranges
+    if r is None or not r.overlap(p.T_n_h)[0] or r.held_apart(p.T_n_h):
+        return
     starts = [x for x in (r.closest_x, mo.initial_x()) if x is not None]
     d.payload_lever = lever = follow_lever(p, mo, starts)
     if lever is None or lever.factor != 1.0:

@@ -148,3 +148,62 @@ def test_an_equalize_mode_found_stands_for_a_shortest_mode_not_found():
     d3 = Design({"equalize": replace(eq, solve=replace(eq.solve, converged=False)),
                  "shortest": failed}, {}, {})
     assert not equalize_as_shortest(d3)  # neither found: stays not found
+
+
+def _not_overlapping() -> JointRanges:
+    """Ranges that do not overlap yet: the shoulder's minimum above the elbow's maximum."""
+    return JointRanges(np.array([0.05, 1e-4]), np.array([1.0, 0.01]), [None] * 2, [None] * 2,
+                       [True] * 2, [True] * 2, solves=9)
+
+
+def test_ranges_that_overlap_only_with_the_bands_motions_get_their_ceiling(tmp_path,
+                                                                           monkeypatch):
+    """The band's motions widen every joint's range: ranges that overlap only then get their
+    ceiling searched, which may decide the case."""
+    import motion.control_points as cp
+    from motion.modes import Design
+
+    p, mo = planar2_case(tmp_path)
+    r = _not_overlapping()
+    calls = []
+
+    def band(p, mo, starts, r, **kw):  # its motion brings the shoulder below the elbow's max
+        calls.append("closest")
+        r.lo[0], r.closest_ratio, r.closest_af = 1e-3, 3.0, [0.03, 0.01]
+        r.closest_x = mo.initial_x()
+
+    def held(p, mo, starts, r, **kw):
+        calls.append("ceiling")
+        r.ceiling_level, r.ceiling_af, r.ceiling_starts = 0.05, [0.05, 0.001], 1
+
+    monkeypatch.setattr(cp, "closest", band)
+    monkeypatch.setattr(cp, "ceiling", held)
+    d = Design({}, ranges=r)
+    cp._together(p, mo, d)
+    assert calls == ["closest", "ceiling"]
+    assert r.held_apart(p.T_n_h)
+    status = _status(not_equal(), r, NAMES)[0]
+    assert status == IMPOSSIBLE
+
+
+def test_the_payloads_lever_runs_on_overlapping_ranges_not_held_apart_even_if_the_band_was(
+        tmp_path, monkeypatch):
+    """A band converged APART or more apart does not stop the lever (nor the refinement of the
+    joint behind, which may leave the case not found); ranges held apart or not overlapping do."""
+    import motion.control_points as cp
+    from motion.modes import Design
+
+    p, mo = planar2_case(tmp_path)
+    asked = []
+    monkeypatch.setattr(cp, "follow_lever", lambda p, mo, starts: asked.append(len(starts)))
+    r = _ranges(4.5)
+    r.closest_x = mo.initial_x()
+    assert r.apart()
+    cp._lever(p, mo, Design({}, ranges=r))
+    assert asked == [2]  # from the closest motion and the start motion
+    held = _ranges(1.5)
+    held.ceiling_level, held.ceiling_af, held.ceiling_starts = 0.05, [0.05, 0.001], 1
+    assert held.held_apart(p.T_n_h)
+    cp._lever(p, mo, Design({}, ranges=held))
+    cp._lever(p, mo, Design({}, ranges=_not_overlapping()))
+    assert asked == [2]
