@@ -87,8 +87,8 @@ def _status(c: CaseResult, ranges: JointRanges | None, names: list[str],
         reason = (f"the reachable ranges found overlap (up to a level set by {names[j_hi]}, "
                   f"AF {ranges.hi[j_hi]:.3g} at best), but no route reached equal life: ")
         if ranges.closest_starts:
-            reason += (f"the closest the joints came together is {ranges.closest_ratio:.3g}x "
-                       f"apart (searched from {ranges.closest_starts} starts"
+            reason += (f"the closest the joints came together is {_apart(ranges.closest_ratio)} "
+                       f"(searched from {ranges.closest_starts} starts"
                        + ("" if ranges.closest_converged else ", no search converged") + "); ")
     else:
         reason = "the joints' ranges were not computed (altplan run --ranges): "
@@ -119,7 +119,7 @@ def _lever_words(lever, joint: str) -> str | None:
         return None
     cm = lambda k: f"{100 * k * lever.offset_m:.1f} cm"  # noqa: E731
     last = lever.steps[-1]
-    there = (f"the joints {last.ratio:.3g}x apart there" if math.isfinite(last.ratio) else
+    there = (f"the joints {_apart(last.ratio)} there" if math.isfinite(last.ratio) else
              "no motion within every limit met there")
     if lever.factor is None:
         return (f"a payload that loads {joint} more: not even with the block's CoM "
@@ -131,6 +131,13 @@ def _lever_words(lever, joint: str) -> str | None:
             f"off the flange axis ({cm(lever.factor)} instead of {cm(1)}; the same mass and "
             f"inertia about its CoM) equal life was found, T_accel "
             f"{1 / lever.level_per_h:.4g} h{stop} ({DESIGN_IT})")
+
+
+def _apart(ratio: float) -> str:
+    """How far apart the joints' levels are (max / min): "1.13x apart", or in percent below
+    1.01x, where three digits read "1x" (robustness seed 37 case24's lever step at 1.8x, 1.004x
+    apart and not found, read "the joints 1x apart there")."""
+    return f"{100 * (ratio - 1):.2g} % apart" if ratio < 1.01 else f"{ratio:.3g}x apart"
 
 
 def _carried_words(ranges: JointRanges) -> str:

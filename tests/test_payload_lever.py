@@ -77,6 +77,10 @@ def test_the_advice_names_the_offset_found_and_the_one_that_failed():
     assert advice[0].startswith("a payload that loads elbow more: with the block's CoM 1.6x")
     assert "(14.1 cm instead of 8.8 cm" in advice[0] and "T_accel 2.128e+06 h" in advice[0]
     assert "not at 1.45x (the joints 1.03x apart there)" in advice[0]
+    near = PayloadLever(0.022, 2.0, 5.7e-8, None,
+                        [Step(2.0, True, 1.0, 30), Step(1.8, False, 1.0041, 500)], 92.0)
+    near_words = _status(not_equal(), _overlapping(), NAMES, lever=near)[2][0]
+    assert "not at 1.8x (the joints 0.41 % apart there)" in near_words  # not "1x apart"
     none = PayloadLever(0.05, None, None, None, [Step(3.0, False, 4.2, 700)], 30.0)
     words = _status(not_equal(), _overlapping(), NAMES, lever=none)[2][0]
     assert "not even with the block's CoM 3x" in words and "15.0 cm instead of 5.0 cm" in words
