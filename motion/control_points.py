@@ -419,7 +419,7 @@ def _lever(p: Problem, mo: SplineMotion, d: Design) -> None:
     not found. (Robustness seed 37 case04, UR10 9.79 kg 2.1 cm: its band converged 28.7x apart
     at m = 31, the refined band did not converge, and it ended not found with no lever.)"""
     r = d.ranges
-    if r is None or not r.overlap(p.T_n_h)[0] or r.held_apart(p.T_n_h):
+    if not r.undecided(p.T_n_h):
         return
     starts = [x for x in (r.closest_x, mo.initial_x()) if x is not None]
     d.payload_lever = lever = follow_lever(p, mo, starts)

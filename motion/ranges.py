@@ -168,6 +168,12 @@ class JointRanges:
         return bool(self.ceiling_starts and np.all(np.isfinite(self.hi))
                     and self.ceiling_level >= APART * self.level_bound(T_n_h)[0])
 
+    def undecided(self, T_n_h) -> bool:
+        """Whether the ranges overlap one by one and are not held apart: neither says equal
+        life is impossible (the refinement of the joint behind and the payload's lever then
+        search on)."""
+        return self.overlap(T_n_h)[0] and not self.held_apart(T_n_h)
+
     def pairs(self) -> list[list[float]]:
         return [[float(a), float(b)] for a, b in zip(self.lo, self.hi)]
 

@@ -54,7 +54,7 @@ def behind(d: Design, T_n_h) -> int | None:
     (:func:`_carry_design`)."""
     r = d.ranges
     if (r is None or r.closest_x is None or all(_found(c) for c in d.cases.values())
-            or not r.overlap(T_n_h)[0] or r.held_apart(T_n_h)):
+            or not r.undecided(T_n_h)):
         return None
     return int(np.argmin(np.asarray(r.closest_af) / np.asarray(T_n_h, float)))
 

@@ -115,7 +115,7 @@ def decided_below(p: Problem, coarse: SplineMotion, fine: SplineMotion,
         ceiling(p, coarse, ceiling_starts(p, starts, r), r)
     up = carried(p, coarse, fine, r)
     overlap = r.overlap(p.T_n_h)[0]  # with the motions those searches met
-    if not finite or (overlap and not r.held_apart(p.T_n_h)):
+    if not finite or r.undecided(p.T_n_h):
         # overlap: the last m's design decides; a joint with no motion within every limit:
         # that design may find one
         return r, up, None
